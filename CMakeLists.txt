@@ -1,0 +1,69 @@
+# DEMSPH: coupled DEM-SPH styles for LAMMPS, built as a LAMMPS plugin (demsphplugin.so).
+#
+#   cmake -S . -B build -D LAMMPS_SOURCE_DIR=/path/to/lammps-4Feb2025 \
+#         [-D LAMMPS_DIR=/path/to/install/lib/cmake/LAMMPS]
+#   cmake --build build
+#
+# LAMMPS_SOURCE_DIR: a LAMMPS source tree (its top directory, holding src/ and cmake/).
+# LAMMPS_DIR: directory of LAMMPSConfig.cmake of the matching LAMMPS build; if given, the
+#   plugin links LAMMPS::lammps and inherits its compile definitions (LAMMPS_SMALLBIG etc).
+#   If not given, the plugin defines LAMMPS_SMALLBIG itself and resolves LAMMPS symbols at
+#   load time from the executable that loads it.
+cmake_minimum_required(VERSION 3.16)
+project(demsph VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+set(LAMMPS_SOURCE_DIR "" CACHE PATH "LAMMPS source tree (top directory)")
+set(DEMSPH_LAMMPS_VERSION "4 Feb 2025" CACHE STRING "LAMMPS version this plugin is written for")
+option(DEMSPH_ALLOW_VERSION_MISMATCH "Build against another LAMMPS version (untested)" OFF)
+
+if(NOT LAMMPS_SOURCE_DIR)
+  message(FATAL_ERROR "Set -D LAMMPS_SOURCE_DIR=/path/to/lammps (tools/setup.sh does this for you)")
+endif()
+if(EXISTS "${LAMMPS_SOURCE_DIR}/src/version.h")
+  set(LAMMPS_HEADER_DIR "${LAMMPS_SOURCE_DIR}/src")
+elseif(EXISTS "${LAMMPS_SOURCE_DIR}/version.h")
+  set(LAMMPS_HEADER_DIR "${LAMMPS_SOURCE_DIR}")
+else()
+  message(FATAL_ERROR "LAMMPS_SOURCE_DIR=${LAMMPS_SOURCE_DIR} holds no src/version.h")
+endif()
+
+# fail loudly on a LAMMPS version the plugin was not written for
+file(STRINGS "${LAMMPS_HEADER_DIR}/version.h" _lmp_version REGEX "define LAMMPS_VERSION")
+string(REGEX REPLACE ".*LAMMPS_VERSION \"([^\"]*)\".*" "\\1" _lmp_version "${_lmp_version}")
+if(NOT _lmp_version STREQUAL DEMSPH_LAMMPS_VERSION)
+  if(DEMSPH_ALLOW_VERSION_MISMATCH)
+    message(WARNING "LAMMPS version '${_lmp_version}' is not '${DEMSPH_LAMMPS_VERSION}'")
+  else()
+    message(FATAL_ERROR "DEMSPH needs LAMMPS ${DEMSPH_LAMMPS_VERSION}, but ${LAMMPS_HEADER_DIR} "
+      "is LAMMPS '${_lmp_version}' (override with -D DEMSPH_ALLOW_VERSION_MISMATCH=ON)")
+  endif()
+endif()
+message(STATUS "DEMSPH: building against LAMMPS ${_lmp_version} in ${LAMMPS_HEADER_DIR}")
+
+file(GLOB DEMSPH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/DEMSPH/*.cpp)
+add_library(demsphplugin MODULE ${DEMSPH_SOURCES})
+set_target_properties(demsphplugin PROPERTIES PREFIX "" SUFFIX ".so")
+target_include_directories(demsphplugin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/DEMSPH
+  ${LAMMPS_HEADER_DIR} ${LAMMPS_HEADER_DIR}/GRANULAR)
+target_compile_definitions(demsphplugin PRIVATE LMP_DEMSPH_PLUGIN)
+
+find_package(MPI REQUIRED COMPONENTS CXX)
+target_link_libraries(demsphplugin PRIVATE MPI::MPI_CXX)
+
+if(LAMMPS_DIR)
+  find_package(LAMMPS CONFIG REQUIRED PATHS ${LAMMPS_DIR} NO_DEFAULT_PATH)
+  target_link_libraries(demsphplugin PRIVATE LAMMPS::lammps)
+else()
+  target_compile_definitions(demsphplugin PRIVATE LAMMPS_SMALLBIG)
+  if(APPLE)
+    target_link_options(demsphplugin PRIVATE "-Wl,-undefined,dynamic_lookup")
+  endif()
+endif()
+
+install(TARGETS demsphplugin LIBRARY DESTINATION lib/lammps/plugins)

@@ -1,0 +1,69 @@
+/* ----------------------------------------------------------------------
+   DEMSPH package for LAMMPS: plugin registration.
+   Loaded automatically from LAMMPS_PLUGIN_PATH (file name ends in plugin.so).
+------------------------------------------------------------------------- */
+
+#include "lammpsplugin.h"
+
+#include "error.h"
+#include "lammps.h"
+#include "version.h"
+
+#include "fix_nve_clump.h"
+#include "pair_granular_clump.h"
+#include "set_clump.h"
+
+#include <cstdlib>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+static Pair *granular_clump_creator(LAMMPS *lmp)
+{
+  return new PairGranularClump(lmp);
+}
+static Fix *nve_clump_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixNVEClump(lmp, argc, argv);
+}
+static Command *set_clump_creator(LAMMPS *lmp)
+{
+  return new SetClump(lmp);
+}
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  auto *lmpptr = (LAMMPS *) lmp;
+  // the host must be the LAMMPS version the plugin was compiled against: class layouts
+  // differ between versions, so a mismatch would crash or compute garbage
+  if (strcmp(lmpptr->version, LAMMPS_VERSION) != 0 && !getenv("DEMSPH_ALLOW_VERSION_MISMATCH"))
+    lmpptr->error->all(FLERR,
+                       "DEMSPH plugin was compiled for LAMMPS version {} but is loaded into LAMMPS "
+                       "version {}: rebuild it (tools/setup.sh) or set "
+                       "DEMSPH_ALLOW_VERSION_MISMATCH=1 at your own risk",
+                       LAMMPS_VERSION, lmpptr->version);
+
+  lammpsplugin_t plugin;
+  auto register_plugin = (lammpsplugin_regfunc) regfunc;
+  plugin.version = LAMMPS_VERSION;
+  plugin.author = "DEMSPH developers";
+  plugin.handle = handle;
+
+  plugin.style = "pair";
+  plugin.name = "granular/clump";
+  plugin.info = "DEMSPH linear contact between two-sphere clumps";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &granular_clump_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "nve/clump";
+  plugin.info = "DEMSPH integrator for one-atom clumps with local damping";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &nve_clump_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "command";
+  plugin.name = "set_clump";
+  plugin.info = "DEMSPH clump geometry, orientation and union mass";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &set_clump_creator;
+  (*register_plugin)(&plugin, lmp);
+}

@@ -1,0 +1,293 @@
+/* ----------------------------------------------------------------------
+   DEMSPH package for LAMMPS: coupled DEM-SPH for saturated sand.
+   fix nve/clump (see doc/fix_nve_clump.rst)
+
+   State per atom: x, v, omega (world frame, atom_style sphere) and the clump axis e
+   (d2_clump[1-3]); inertia from the union of the two spheres (demsph_clump.h):
+     I(e) = Ip 1 + (Ia - Ip) e e^T.
+   Step (kick - drift/rotate - kick, as fix nve/sphere and nve/asphere):
+     v += dt/2 F/m, x += dt v, L = I(e) w + dt/2 T,
+     e <- rotation of e about L by the angle |L| dt / Ip   (exact for torque-free motion
+          of an axisymmetric body: de/dt = w x e = (L/Ip) x e),
+     w = I(e)^-1 L;   then after the force:  v += dt/2 F/m,  L = I(e) w + dt/2 T, w = I^-1 L.
+   Local damping (Cundall): F_k <- F_k - alpha |F_k| sign(v_k), same for torque and w,
+   applied to the new force before the second kick (and so also to the next first kick).
+------------------------------------------------------------------------- */
+
+#include "fix_nve_clump.h"
+
+#include "atom.h"
+#include "demsph_clump.h"
+#include "demsph_contact.h"
+#include "error.h"
+#include "force.h"
+#include "respa.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+/* ---------------------------------------------------------------------- */
+
+FixNVEClump::FixNVEClump(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), clump_name(nullptr)
+{
+  alpha = 0.0;
+  clump_name = utils::strdup("clump");
+  clump_index = -1;
+  time_integrate = 1;
+  dynamic_group_allow = 1;
+  vector_flag = 1;
+  size_vector = 2;
+  extvector = 1;
+
+  int iarg = 3;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "damp") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix nve/clump damp", error);
+      alpha = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (alpha < 0.0 || alpha >= 1.0)
+        error->all(FLERR, "Illegal fix nve/clump damp value {}: must be in [0,1)", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "property") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix nve/clump property", error);
+      delete[] clump_name;
+      clump_name = utils::strdup(arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Unknown fix nve/clump keyword {}", arg[iarg]);
+  }
+
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR, "Fix nve/clump requires atom attributes radius, rmass, omega, torque "
+               "(atom_style sphere)");
+}
+
+FixNVEClump::~FixNVEClump()
+{
+  delete[] clump_name;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixNVEClump::setmask()
+{
+  return INITIAL_INTEGRATE | FINAL_INTEGRATE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixNVEClump::init()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+
+  int flag, cols;
+  clump_index = atom->find_custom(clump_name, flag, cols);
+  if (clump_index < 0 || flag != 1 || cols != 4)
+    error->all(FLERR, "Fix nve/clump requires the per-atom array d2_{} with 4 columns: "
+               "fix ID all property/atom d2_{} 4 ghost yes", clump_name, clump_name);
+
+  double **cl = atom->darray[clump_index];
+  double *radius = atom->radius;
+  double *rmass = atom->rmass;
+  int *mask = atom->mask;
+  int bad = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit) {
+      if (rmass[i] <= 0.0 || radius[i] <= 0.0 || cl[i][3] < 0.0 || cl[i][3] >= radius[i]) bad = 1;
+      if (cl[i][3] > 0.0 &&
+          fabs(cl[i][0] * cl[i][0] + cl[i][1] * cl[i][1] + cl[i][2] * cl[i][2] - 1.0) > 1.0e-6)
+        bad = 1;
+    }
+  int allbad;
+  MPI_Allreduce(&bad, &allbad, 1, MPI_INT, MPI_MAX, world);
+  if (allbad)
+    error->all(FLERR, "Fix nve/clump: atoms with mass or radius <= 0, clump half-length outside "
+               "[0, radius), or a clump without unit axis: set them with set_clump");
+}
+
+/* ---------------------------------------------------------------------- */
+
+static inline void inertia_of(double m, double radius, double a, double &ia, double &ip)
+{
+  DEMSPH::clump_inertia_per_mass(radius - a, a, ia, ip);
+  ia *= m;
+  ip *= m;
+}
+
+// L = I(e) w  and  w = I(e)^-1 L for the axisymmetric inertia
+static inline void angmom_of(const double *w, const double *e, double ia, double ip, double *L)
+{
+  const double we = w[0] * e[0] + w[1] * e[1] + w[2] * e[2];
+  const double c = (ia - ip) * we;
+  L[0] = ip * w[0] + c * e[0];
+  L[1] = ip * w[1] + c * e[1];
+  L[2] = ip * w[2] + c * e[2];
+}
+
+static inline void omega_of(const double *L, const double *e, double ia, double ip, double *w)
+{
+  const double le = L[0] * e[0] + L[1] * e[1] + L[2] * e[2];
+  const double c = (1.0 / ia - 1.0 / ip) * le;
+  w[0] = L[0] / ip + c * e[0];
+  w[1] = L[1] / ip + c * e[1];
+  w[2] = L[2] / ip + c * e[2];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixNVEClump::initial_integrate(int /*vflag*/)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **omega = atom->omega;
+  double **torque = atom->torque;
+  double *radius = atom->radius;
+  double *rmass = atom->rmass;
+  int *mask = atom->mask;
+  double **cl = atom->darray[clump_index];
+  int nlocal = atom->nlocal;
+  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = dtf / rmass[i];
+    v[i][0] += dtfm * f[i][0];
+    v[i][1] += dtfm * f[i][1];
+    v[i][2] += dtfm * f[i][2];
+    x[i][0] += dtv * v[i][0];
+    x[i][1] += dtv * v[i][1];
+    x[i][2] += dtv * v[i][2];
+
+    const double a = cl[i][3];
+    double ia, ip;
+    inertia_of(rmass[i], radius[i], a, ia, ip);
+    if (a <= 0.0) {
+      const double dtirot = dtf / ia;
+      omega[i][0] += dtirot * torque[i][0];
+      omega[i][1] += dtirot * torque[i][1];
+      omega[i][2] += dtirot * torque[i][2];
+      continue;
+    }
+    double *e = cl[i];
+    double L[3];
+    angmom_of(omega[i], e, ia, ip, L);
+    L[0] += dtf * torque[i][0];
+    L[1] += dtf * torque[i][1];
+    L[2] += dtf * torque[i][2];
+    const double lmag = sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
+    if (lmag > 0.0) {
+      // Rodrigues rotation of e about k = L/|L| by theta = |L| dt / Ip
+      const double k[3] = {L[0] / lmag, L[1] / lmag, L[2] / lmag};
+      const double theta = lmag * dtv / ip;
+      const double ct = cos(theta), st = sin(theta);
+      const double ke = k[0] * e[0] + k[1] * e[1] + k[2] * e[2];
+      const double kxe[3] = {k[1] * e[2] - k[2] * e[1], k[2] * e[0] - k[0] * e[2],
+                             k[0] * e[1] - k[1] * e[0]};
+      double en[3];
+      for (int d = 0; d < 3; d++) en[d] = e[d] * ct + kxe[d] * st + k[d] * ke * (1.0 - ct);
+      const double inv = 1.0 / sqrt(en[0] * en[0] + en[1] * en[1] + en[2] * en[2]);
+      e[0] = en[0] * inv;
+      e[1] = en[1] * inv;
+      e[2] = en[2] * inv;
+    }
+    omega_of(L, e, ia, ip, omega[i]);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixNVEClump::final_integrate()
+{
+  double **v = atom->v;
+  double **f = atom->f;
+  double **omega = atom->omega;
+  double **torque = atom->torque;
+  double *radius = atom->radius;
+  double *rmass = atom->rmass;
+  int *mask = atom->mask;
+  double **cl = atom->darray[clump_index];
+  int nlocal = atom->nlocal;
+  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    if (alpha > 0.0) {
+      for (int d = 0; d < 3; d++) {
+        f[i][d] = DEMSPH::local_damping(f[i][d], v[i][d], alpha);
+        torque[i][d] = DEMSPH::local_damping(torque[i][d], omega[i][d], alpha);
+      }
+    }
+    const double dtfm = dtf / rmass[i];
+    v[i][0] += dtfm * f[i][0];
+    v[i][1] += dtfm * f[i][1];
+    v[i][2] += dtfm * f[i][2];
+
+    const double a = cl[i][3];
+    double ia, ip;
+    inertia_of(rmass[i], radius[i], a, ia, ip);
+    if (a <= 0.0) {
+      const double dtirot = dtf / ia;
+      omega[i][0] += dtirot * torque[i][0];
+      omega[i][1] += dtirot * torque[i][1];
+      omega[i][2] += dtirot * torque[i][2];
+      continue;
+    }
+    double L[3];
+    angmom_of(omega[i], cl[i], ia, ip, L);
+    L[0] += dtf * torque[i][0];
+    L[1] += dtf * torque[i][1];
+    L[2] += dtf * torque[i][2];
+    omega_of(L, cl[i], ia, ip, omega[i]);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixNVEClump::reset_dt()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+}
+
+/* ----------------------------------------------------------------------
+   1 = translational, 2 = rotational kinetic energy of the group (with union inertia)
+------------------------------------------------------------------------- */
+
+double FixNVEClump::compute_vector(int n)
+{
+  double **v = atom->v;
+  double **omega = atom->omega;
+  double *radius = atom->radius;
+  double *rmass = atom->rmass;
+  int *mask = atom->mask;
+  int idx = clump_index;
+  if (idx < 0) {
+    int flag, cols;
+    idx = atom->find_custom(clump_name, flag, cols);
+    if (idx < 0) return 0.0;
+  }
+  double **cl = atom->darray[idx];
+  double ke = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    if (n == 0) {
+      ke += rmass[i] * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    } else {
+      double ia, ip, L[3];
+      inertia_of(rmass[i], radius[i], cl[i][3], ia, ip);
+      if (cl[i][3] > 0.0) angmom_of(omega[i], cl[i], ia, ip, L);
+      else L[0] = ia * omega[i][0], L[1] = ia * omega[i][1], L[2] = ia * omega[i][2];
+      ke += omega[i][0] * L[0] + omega[i][1] * L[1] + omega[i][2] * L[2];
+    }
+  }
+  ke *= 0.5 * force->mvv2e;
+  double all;
+  MPI_Allreduce(&ke, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  return all;
+}

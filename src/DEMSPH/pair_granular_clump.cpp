@@ -1,0 +1,691 @@
+/* ----------------------------------------------------------------------
+   DEMSPH package for LAMMPS: coupled DEM-SPH for saturated sand.
+   pair_style granular/clump (see doc/pair_granular_clump.rst)
+
+   Each LAMMPS atom is a body: a single sphere or a two-sphere clump. The clump's
+   per-atom data live in the custom array d2_clump (4 columns, fix property/atom):
+   unit axis e and half centre distance a; atom->radius is the bounding radius R + a,
+   so LAMMPS's size-based neighbor lists and neighbor history work unchanged.
+------------------------------------------------------------------------- */
+
+#include "pair_granular_clump.h"
+
+#include "atom.h"
+#include "citeme.h"
+#include "comm.h"
+#include "demsph_material.h"
+#include "error.h"
+#include "fix.h"
+#include "fix_dummy.h"
+#include "fix_neigh_history.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using DEMSPH::ContactCoeffs;
+
+static const char cite_demsph[] =
+    "DEMSPH package (coupled DEM-SPH for saturated sand): doi:10.22060/ceej.2023.21590.7772\n\n"
+    "@Article{Khalili2024,\n"
+    " author = {Khalili, A. and Mahboubi, A. and Haji-Sotoudeh, M.},\n"
+    " title = {Coupled {DEM-SPH} Modeling of Saturated Sand},\n"
+    " journal = {Amirkabir Journal of Civil Engineering},\n"
+    " year = 2024, volume = 55, number = 11,\n"
+    " doi = {10.22060/ceej.2023.21590.7772}\n"
+    "}\n\n";
+
+static constexpr double BIG = 1.0e300;
+static constexpr int HISTSIZE = PairGranularClump::MAXSUB * PairGranularClump::NHIST;
+
+/* ---------------------------------------------------------------------- */
+
+PairGranularClump::PairGranularClump(LAMMPS *lmp) : Pair(lmp)
+{
+  if (lmp->citeme) lmp->citeme->add(cite_demsph);
+  single_enable = 1;
+  no_virial_fdotr_compute = 1;
+  finitecutflag = 1;
+  centroidstressflag = CENTROID_SAME;
+  comm_forward = 3;
+  beyond_contact = 0;
+  nondefault_history_transfer = 1;
+  single_extra = 4;
+  svector = new double[single_extra];
+  nextra = 2;
+  pvector = new double[nextra];
+
+  dt = update->dt;
+  dtcheck = 1;
+  dtsafety = 0.5;
+  clump_name = utils::strdup("clump");
+  clump_index = -1;
+  clump = nullptr;
+  coeffs = nullptr;
+  explicit_pair = nullptr;
+  onerad_dynamic = onerad_frozen = maxrad_dynamic = maxrad_frozen = nullptr;
+  freeze_group_bit = 0;
+  contact_stats[0] = contact_stats[1] = 0.0;
+
+  // placeholder so the history fix keeps its place in the fix list (before integrators)
+  fix_history = nullptr;
+  fix_dummy = dynamic_cast<FixDummy *>(
+      modify->add_fix("NEIGH_HISTORY_CLUMP_DUMMY" + std::to_string(instance_me) + " all DUMMY"));
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairGranularClump::~PairGranularClump()
+{
+  delete[] svector;
+  delete[] pvector;
+  delete[] clump_name;
+  if (modify->nfix) {
+    if (!fix_history)
+      modify->delete_fix("NEIGH_HISTORY_CLUMP_DUMMY" + std::to_string(instance_me));
+    else
+      modify->delete_fix("NEIGH_HISTORY_CLUMP" + std::to_string(instance_me));
+  }
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(coeffs);
+    memory->destroy(explicit_pair);
+    delete[] onerad_dynamic;
+    delete[] onerad_frozen;
+    delete[] maxrad_dynamic;
+    delete[] maxrad_frozen;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   all sphere-sphere contacts between bodies i and j
+   returns number of touching sub-contacts; fi = force on i, ti/tj torques on i/j
+------------------------------------------------------------------------- */
+
+int PairGranularClump::contact_pair(int i, int j, double *hist, int update, double *fi,
+                                    double *ti, double *tj, double &energy, int &nsub)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double **omega = atom->omega;
+  double *radius = atom->radius;
+  double *rmass = atom->rmass;
+  int *mask = atom->mask;
+  const ContactCoeffs &c = coeffs[atom->type[i]][atom->type[j]];
+
+  const double ai = clump ? clump[i][3] : 0.0;
+  const double aj = clump ? clump[j][3] : 0.0;
+  const double Ri = radius[i] - ai, Rj = radius[j] - aj;
+  const int ni = (ai > 0.0) ? 2 : 1, nj = (aj > 0.0) ? 2 : 1;
+  const double radsum = Ri + Rj;
+
+  double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+  if (mask[i] & freeze_group_bit) meff = rmass[j];
+  if (mask[j] & freeze_group_bit) meff = rmass[i];
+
+  fi[0] = fi[1] = fi[2] = 0.0;
+  ti[0] = ti[1] = ti[2] = 0.0;
+  tj[0] = tj[1] = tj[2] = 0.0;
+  energy = 0.0;
+  nsub = 0;
+
+  DEMSPH::ContactResult res;
+  for (int sa = 0; sa < ni; sa++) {
+    double pa[3] = {x[i][0], x[i][1], x[i][2]};
+    if (ni == 2) {
+      const double s = (sa == 0) ? ai : -ai;
+      pa[0] += s * clump[i][0];
+      pa[1] += s * clump[i][1];
+      pa[2] += s * clump[i][2];
+    }
+    for (int sb = 0; sb < nj; sb++) {
+      double pb[3] = {x[j][0], x[j][1], x[j][2]};
+      if (nj == 2) {
+        const double s = (sb == 0) ? aj : -aj;
+        pb[0] += s * clump[j][0];
+        pb[1] += s * clump[j][1];
+        pb[2] += s * clump[j][2];
+      }
+      double *h = hist + NHIST * (2 * sa + sb);
+      const double d[3] = {pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]};
+      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      if (rsq >= radsum * radsum || rsq == 0.0) {
+        if (update) h[0] = h[1] = h[2] = 0.0;
+        continue;
+      }
+      const double r = sqrt(rsq);
+      const double rinv = 1.0 / r;
+      const double n[3] = {d[0] * rinv, d[1] * rinv, d[2] * rinv};
+      const double delta = radsum - r;
+      // contact point: middle of the overlap
+      const double li = Ri - 0.5 * delta;
+      const double cpt[3] = {pa[0] - li * n[0], pa[1] - li * n[1], pa[2] - li * n[2]};
+      const double ri[3] = {cpt[0] - x[i][0], cpt[1] - x[i][1], cpt[2] - x[i][2]};
+      const double rj[3] = {cpt[0] - x[j][0], cpt[1] - x[j][1], cpt[2] - x[j][2]};
+      const double *wi = omega[i], *wj = omega[j];
+      const double vrel[3] = {
+          v[i][0] + wi[1] * ri[2] - wi[2] * ri[1] - v[j][0] - (wj[1] * rj[2] - wj[2] * rj[1]),
+          v[i][1] + wi[2] * ri[0] - wi[0] * ri[2] - v[j][1] - (wj[2] * rj[0] - wj[0] * rj[2]),
+          v[i][2] + wi[0] * ri[1] - wi[1] * ri[0] - v[j][2] - (wj[0] * rj[1] - wj[1] * rj[0])};
+
+      DEMSPH::linear_contact(n, delta, vrel, meff, dt, c, h, update, res);
+
+      const double *F = res.f;
+      fi[0] += F[0];
+      fi[1] += F[1];
+      fi[2] += F[2];
+      ti[0] += ri[1] * F[2] - ri[2] * F[1];
+      ti[1] += ri[2] * F[0] - ri[0] * F[2];
+      ti[2] += ri[0] * F[1] - ri[1] * F[0];
+      tj[0] -= rj[1] * F[2] - rj[2] * F[1];
+      tj[1] -= rj[2] * F[0] - rj[0] * F[2];
+      tj[2] -= rj[0] * F[1] - rj[1] * F[0];
+      energy += res.energy;
+      nsub++;
+    }
+  }
+  return nsub;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranularClump::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  clump = (clump_index >= 0) ? atom->darray[clump_index] : nullptr;
+  if (clump) comm->forward_comm(this);    // current axes of ghost clumps
+
+  double **x = atom->x;
+  double **f = atom->f;
+  double **torque = atom->torque;
+  double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+
+  const int inum = list->inum;
+  int *ilist = list->ilist;
+  int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  int **firsttouch = fix_history->firstflag;
+  double **firsthistory = fix_history->firstvalue;
+
+  double nsub_total = 0.0, npair_total = 0.0;
+  double fi[3], ti[3], tj[3], energy;
+  int nsub;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    int *touch = firsttouch[i];
+    double *allhistory = firsthistory[i];
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      double *hist = &allhistory[HISTSIZE * jj];
+      const double dx = x[i][0] - x[j][0];
+      const double dy = x[i][1] - x[j][1];
+      const double dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radsum = radius[i] + radius[j];
+      if (rsq >= radsum * radsum) {
+        if (touch[jj]) {
+          touch[jj] = 0;
+          for (int k = 0; k < HISTSIZE; k++) hist[k] = 0.0;
+        }
+        continue;
+      }
+      contact_pair(i, j, hist, 1, fi, ti, tj, energy, nsub);
+      touch[jj] = (nsub > 0) ? 1 : 0;
+      if (!nsub) continue;
+
+      const double w = (newton_pair || j < nlocal) ? 1.0 : 0.5;
+      nsub_total += w * nsub;
+      npair_total += w;
+
+      f[i][0] += fi[0];
+      f[i][1] += fi[1];
+      f[i][2] += fi[2];
+      torque[i][0] += ti[0];
+      torque[i][1] += ti[1];
+      torque[i][2] += ti[2];
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= fi[0];
+        f[j][1] -= fi[1];
+        f[j][2] -= fi[2];
+        torque[j][0] += tj[0];
+        torque[j][1] += tj[1];
+        torque[j][2] += tj[2];
+      }
+      if (evflag)
+        ev_tally_xyz(i, j, nlocal, newton_pair, energy, 0.0, fi[0], fi[1], fi[2], dx, dy, dz);
+    }
+  }
+  pvector[0] = nsub_total;
+  pvector[1] = npair_total;
+}
+
+/* ----------------------------------------------------------------------
+   pair_style granular/clump [dtcheck warn|error|no] [dtsafety S] [property NAME]
+------------------------------------------------------------------------- */
+
+void PairGranularClump::settings(int narg, char **arg)
+{
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "dtcheck") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style granular/clump dtcheck", error);
+      if (strcmp(arg[iarg + 1], "no") == 0) dtcheck = 0;
+      else if (strcmp(arg[iarg + 1], "warn") == 0) dtcheck = 1;
+      else if (strcmp(arg[iarg + 1], "error") == 0) dtcheck = 2;
+      else error->all(FLERR, "Illegal pair_style granular/clump dtcheck value {}: must be no, warn or error", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "dtsafety") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style granular/clump dtsafety", error);
+      dtsafety = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (dtsafety <= 0.0 || dtsafety > 1.0)
+        error->all(FLERR, "Illegal pair_style granular/clump dtsafety value {}: must be in (0,1]", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "property") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style granular/clump property", error);
+      delete[] clump_name;
+      clump_name = utils::strdup(arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Unknown pair_style granular/clump keyword {}", arg[iarg]);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranularClump::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  memory->create(coeffs, n + 1, n + 1, "pair:coeffs");
+  memory->create(explicit_pair, n + 1, n + 1, "pair:explicit_pair");
+  for (int i = 0; i <= n; i++)
+    for (int j = 0; j <= n; j++) {
+      setflag[i][j] = 0;
+      explicit_pair[i][j] = 0;
+      coeffs[i][j] = {0.0, 0.0, 0.0, 0.0, 0.0};
+    }
+  onerad_dynamic = new double[n + 1];
+  onerad_frozen = new double[n + 1];
+  maxrad_dynamic = new double[n + 1];
+  maxrad_frozen = new double[n + 1];
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J kn KN kt KT mu MU [dampn Z] [dampt Z]
+   pair_coeff * * file FILE mat_1 ... mat_ntypes   (NULL = leave type unset)
+------------------------------------------------------------------------- */
+
+void PairGranularClump::coeff(int narg, char **arg)
+{
+  if (narg < 3) utils::missing_cmd_args(FLERR, "pair_coeff granular/clump", error);
+  if (!allocated) allocate();
+  const int ntypes = atom->ntypes;
+
+  if (strcmp(arg[2], "file") == 0) {
+    if (strcmp(arg[0], "*") != 0 || strcmp(arg[1], "*") != 0)
+      error->all(FLERR, "pair_coeff granular/clump file form must be pair_coeff * * file FILE mat ...");
+    if (narg != 4 + ntypes)
+      error->all(FLERR, "pair_coeff granular/clump file needs one material name per atom type ({}), got {}",
+                 ntypes, narg - 4);
+    for (int t = 1; t <= ntypes; t++) {
+      if (strcmp(arg[3 + t], "NULL") == 0) continue;
+      auto mat = DEMSPH::read_material(lmp, arg[3], arg[3 + t], "pair granular/clump");
+      coeffs[t][t] = mat.c;
+      setflag[t][t] = 1;
+      explicit_pair[t][t] = 1;
+    }
+    return;
+  }
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, ntypes, jlo, jhi, error);
+
+  ContactCoeffs c = {-1.0, -1.0, -1.0, 0.0, 0.0};
+  int iarg = 2;
+  while (iarg < narg) {
+    if (iarg + 2 > narg)
+      error->all(FLERR, "pair_coeff granular/clump keyword {} needs a value", arg[iarg]);
+    const double val = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    if (strcmp(arg[iarg], "kn") == 0) {
+      if (val <= 0.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for kn: must be > 0", arg[iarg + 1]);
+      c.kn = val;
+    } else if (strcmp(arg[iarg], "kt") == 0) {
+      if (val < 0.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for kt: must be >= 0", arg[iarg + 1]);
+      c.kt = val;
+    } else if (strcmp(arg[iarg], "mu") == 0) {
+      if (val < 0.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for mu: must be >= 0", arg[iarg + 1]);
+      c.mu = val;
+    } else if (strcmp(arg[iarg], "dampn") == 0) {
+      if (val < 0.0 || val >= 1.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for dampn: must be in [0,1)", arg[iarg + 1]);
+      c.zn = val;
+    } else if (strcmp(arg[iarg], "dampt") == 0) {
+      if (val < 0.0 || val >= 1.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for dampt: must be in [0,1)", arg[iarg + 1]);
+      c.zt = val;
+    } else
+      error->all(FLERR, "Unknown pair_coeff granular/clump keyword {}", arg[iarg]);
+    iarg += 2;
+  }
+  if (c.kn < 0.0) error->all(FLERR, "pair_coeff granular/clump: missing kn");
+  if (c.kt < 0.0) error->all(FLERR, "pair_coeff granular/clump: missing kt");
+  if (c.mu < 0.0) error->all(FLERR, "pair_coeff granular/clump: missing mu");
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      coeffs[i][j] = coeffs[j][i] = c;
+      setflag[i][j] = 1;
+      explicit_pair[i][j] = explicit_pair[j][i] = 1;
+      count++;
+    }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranularClump::init_style()
+{
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR, "Pair granular/clump requires atom attributes radius, rmass, omega, torque "
+               "(atom_style sphere)");
+  if (comm->ghost_velocity == 0)
+    error->all(FLERR, "Pair granular/clump requires ghost atoms store velocity: use comm_modify vel yes");
+
+  int flag, cols, ghost;
+  clump_index = atom->find_custom_ghost(clump_name, flag, cols, ghost);
+  if (clump_index >= 0) {
+    if (flag != 1 || cols != 4)
+      error->all(FLERR, "Pair granular/clump: per-atom property {} must be d2_{} with 4 columns",
+                 clump_name, clump_name);
+    if (!ghost)
+      error->all(FLERR, "Pair granular/clump: per-atom property d2_{} needs ghost yes in fix property/atom",
+                 clump_name);
+  } else if (comm->me == 0)
+    error->warning(FLERR, "Pair granular/clump: no per-atom property d2_{}: every atom is a single sphere",
+                   clump_name);
+  check_clump_data();
+
+  neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
+  dt = update->dt;
+
+  if (fix_history == nullptr) {
+    auto cmd = fmt::format("NEIGH_HISTORY_CLUMP{} all NEIGH_HISTORY {}", instance_me, HISTSIZE);
+    fix_history = dynamic_cast<FixNeighHistory *>(
+        modify->replace_fix("NEIGH_HISTORY_CLUMP_DUMMY" + std::to_string(instance_me), cmd, 1));
+    fix_history->pair = this;
+  } else {
+    fix_history = dynamic_cast<FixNeighHistory *>(
+        modify->get_fix_by_id("NEIGH_HISTORY_CLUMP" + std::to_string(instance_me)));
+    if (!fix_history) error->all(FLERR, "Could not find pair granular/clump fix neigh history");
+  }
+
+  auto fixlist = modify->get_fix_by_style("^freeze");
+  if (fixlist.size() > 1) error->all(FLERR, "Only one fix freeze command at a time allowed");
+  freeze_group_bit = fixlist.empty() ? 0 : fixlist.front()->groupbit;
+
+  for (const auto &ifix : modify->get_fix_list())
+    if (ifix->rigid_flag)
+      error->all(FLERR, "Pair granular/clump does not work with fix {} (a clump is one atom: "
+                 "use fix nve/clump)", ifix->style);
+
+  const int ntypes = atom->ntypes;
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  int *type = atom->type;
+  for (int t = 1; t <= ntypes; t++) onerad_dynamic[t] = onerad_frozen[t] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (mask[i] & freeze_group_bit)
+      onerad_frozen[type[i]] = MAX(onerad_frozen[type[i]], radius[i]);
+    else
+      onerad_dynamic[type[i]] = MAX(onerad_dynamic[type[i]], radius[i]);
+  }
+  MPI_Allreduce(&onerad_dynamic[1], &maxrad_dynamic[1], ntypes, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&onerad_frozen[1], &maxrad_frozen[1], ntypes, MPI_DOUBLE, MPI_MAX, world);
+}
+
+/* ----------------------------------------------------------------------
+   every clump atom must carry a unit axis and 0 <= a < radius
+------------------------------------------------------------------------- */
+
+void PairGranularClump::check_clump_data()
+{
+  if (clump_index < 0) return;
+  double **cl = atom->darray[clump_index];
+  double *radius = atom->radius;
+  tagint *tag = atom->tag;
+  tagint bad[2] = {0, 0};    // first atom with bad half-length, with bad axis
+  for (int i = 0; i < atom->nlocal; i++) {
+    const double a = cl[i][3];
+    if ((a < 0.0 || a >= radius[i]) && !bad[0]) bad[0] = tag[i];
+    if (a > 0.0) {
+      const double e2 = cl[i][0] * cl[i][0] + cl[i][1] * cl[i][1] + cl[i][2] * cl[i][2];
+      if (fabs(e2 - 1.0) > 1.0e-6 && !bad[1]) bad[1] = tag[i];
+    }
+  }
+  tagint allbad[2];
+  MPI_Allreduce(bad, allbad, 2, MPI_LMP_TAGINT, MPI_MAX, world);
+  if (allbad[0])
+    error->all(FLERR, "Pair granular/clump: atom {} has clump half-length d2_{}[4] outside "
+               "[0, radius): set the clump geometry with set_clump", allbad[0], clump_name);
+  if (allbad[1])
+    error->all(FLERR, "Pair granular/clump: clump atom {} has no unit axis in d2_{}[1-3]: set the "
+               "orientation with set_clump (axis keyword) or the data file", allbad[1], clump_name);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGranularClump::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0) {
+    if (!setflag[i][i] || !setflag[j][j])
+      error->all(FLERR, "Pair granular/clump coefficients for types {} {} are not set", i, j);
+    coeffs[i][j] = DEMSPH::mix_coeffs(coeffs[i][i], coeffs[j][j]);
+  }
+  coeffs[j][i] = coeffs[i][j];
+
+  // cutoff: largest bounding radii of the two types (frozen-frozen pairs do not interact)
+  double cutoff = 0.0;
+  if ((maxrad_dynamic[i] > 0.0 && maxrad_dynamic[j] > 0.0) ||
+      (maxrad_dynamic[i] > 0.0 && maxrad_frozen[j] > 0.0) ||
+      (maxrad_frozen[i] > 0.0 && maxrad_dynamic[j] > 0.0)) {
+    cutoff = maxrad_dynamic[i] + maxrad_dynamic[j];
+    cutoff = MAX(cutoff, maxrad_frozen[i] + maxrad_dynamic[j]);
+    cutoff = MAX(cutoff, maxrad_dynamic[i] + maxrad_frozen[j]);
+  }
+  return cutoff;
+}
+
+/* ----------------------------------------------------------------------
+   stable time step guard: dt <= dtsafety * 2 sqrt(m_min / k_max)
+------------------------------------------------------------------------- */
+
+void PairGranularClump::check_timestep()
+{
+  if (!dtcheck) return;
+  double mmin = BIG;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (!(atom->mask[i] & freeze_group_bit) && atom->rmass[i] > 0.0) mmin = MIN(mmin, atom->rmass[i]);
+  double allmin;
+  MPI_Allreduce(&mmin, &allmin, 1, MPI_DOUBLE, MPI_MIN, world);
+  double kmax = 0.0;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) kmax = MAX(kmax, MAX(coeffs[i][j].kn, coeffs[i][j].kt));
+  if (allmin >= BIG || kmax <= 0.0) return;
+  const double dtcrit = 2.0 * sqrt(allmin / kmax);
+  if (update->dt > dtsafety * dtcrit) {
+    auto mesg = fmt::format("Pair granular/clump: timestep {:.6g} exceeds the stable limit "
+                            "{:.6g} x 2 sqrt(m_min/k_max) = {:.6g} (m_min = {:.6g}, k_max = {:.6g})",
+                            update->dt, dtsafety, dtsafety * dtcrit, allmin, kmax);
+    if (dtcheck == 2) error->all(FLERR, mesg);
+    if (comm->me == 0) error->warning(FLERR, mesg);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranularClump::setup()
+{
+  dt = update->dt;
+  check_timestep();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranularClump::reset_dt()
+{
+  dt = update->dt;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranularClump::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) fwrite(&coeffs[i][j], sizeof(ContactCoeffs), 1, fp);
+    }
+}
+
+void PairGranularClump::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j]) {
+        if (me == 0) utils::sfread(FLERR, &coeffs[i][j], sizeof(ContactCoeffs), 1, fp, nullptr, error);
+        MPI_Bcast(&coeffs[i][j], 5, MPI_DOUBLE, 0, world);
+        coeffs[j][i] = coeffs[i][j];
+        explicit_pair[i][j] = explicit_pair[j][i] = 1;
+      }
+    }
+}
+
+void PairGranularClump::write_restart_settings(FILE *fp)
+{
+  fwrite(&dtcheck, sizeof(int), 1, fp);
+  fwrite(&dtsafety, sizeof(double), 1, fp);
+  int n = strlen(clump_name) + 1;
+  fwrite(&n, sizeof(int), 1, fp);
+  fwrite(clump_name, sizeof(char), n, fp);
+}
+
+void PairGranularClump::read_restart_settings(FILE *fp)
+{
+  int n = 0;
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &dtcheck, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &dtsafety, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &n, sizeof(int), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&dtcheck, 1, MPI_INT, 0, world);
+  MPI_Bcast(&dtsafety, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&n, 1, MPI_INT, 0, world);
+  delete[] clump_name;
+  clump_name = new char[n];
+  if (comm->me == 0) utils::sfread(FLERR, clump_name, sizeof(char), n, fp, nullptr, error);
+  MPI_Bcast(clump_name, n, MPI_CHAR, 0, world);
+}
+
+/* ----------------------------------------------------------------------
+   force between bodies i and j without touching the contact history
+   svector: fx fy fz on i, number of touching sub-contacts
+------------------------------------------------------------------------- */
+
+double PairGranularClump::single(int i, int j, int /*itype*/, int /*jtype*/, double rsq,
+                                 double /*factor_coul*/, double /*factor_lj*/, double &fforce)
+{
+  fforce = 0.0;
+  for (int k = 0; k < single_extra; k++) svector[k] = 0.0;
+  const double radsum = atom->radius[i] + atom->radius[j];
+  if (rsq >= radsum * radsum) return 0.0;
+
+  // find the history of this pair in i's neighbor list (without modifying it)
+  double zero[HISTSIZE] = {0.0};
+  double hist[HISTSIZE];
+  memcpy(hist, zero, sizeof(hist));
+  int *jlist = list->firstneigh[i];
+  const int jnum = list->numneigh[i];
+  for (int jj = 0; jj < jnum; jj++)
+    if ((jlist[jj] & NEIGHMASK) == j) {
+      memcpy(hist, &fix_history->firstvalue[i][HISTSIZE * jj], sizeof(hist));
+      break;
+    }
+  clump = (clump_index >= 0) ? atom->darray[clump_index] : nullptr;
+  double fi[3], ti[3], tj[3], energy;
+  int nsub;
+  contact_pair(i, j, hist, 0, fi, ti, tj, energy, nsub);
+  double **x = atom->x;
+  const double d[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+  if (rsq > 0.0) fforce = (fi[0] * d[0] + fi[1] * d[1] + fi[2] * d[2]) / rsq;
+  svector[0] = fi[0];
+  svector[1] = fi[1];
+  svector[2] = fi[2];
+  svector[3] = nsub;
+  return energy;
+}
+
+/* ----------------------------------------------------------------------
+   history of sub-contact (a,b) of i-j is sub-contact (b,a) of j-i, with the
+   tangential spring (global frame) negated
+------------------------------------------------------------------------- */
+
+void PairGranularClump::transfer_history(double *source, double *target, int, int)
+{
+  for (int sa = 0; sa < 2; sa++)
+    for (int sb = 0; sb < 2; sb++)
+      for (int k = 0; k < NHIST; k++)
+        target[NHIST * (2 * sb + sa) + k] = -source[NHIST * (2 * sa + sb) + k];
+}
+
+/* ---------------------------------------------------------------------- */
+
+int PairGranularClump::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const double *c = clump[list[k]];
+    buf[m++] = c[0];
+    buf[m++] = c[1];
+    buf[m++] = c[2];
+  }
+  return m;
+}
+
+void PairGranularClump::unpack_forward_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    clump[i][0] = buf[m++];
+    clump[i][1] = buf[m++];
+    clump[i][2] = buf[m++];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGranularClump::memory_usage()
+{
+  return Pair::memory_usage();
+}

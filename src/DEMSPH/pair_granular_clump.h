@@ -1,0 +1,74 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   DEMSPH package for LAMMPS: coupled DEM-SPH for saturated sand.
+   pair_style granular/clump: linear contact between two-sphere clumps (and spheres),
+   one LAMMPS atom per clump, one history slot per sphere-sphere sub-contact.
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(granular/clump,PairGranularClump);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_GRANULAR_CLUMP_H
+#define LMP_PAIR_GRANULAR_CLUMP_H
+
+#include "demsph_contact.h"
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairGranularClump : public Pair {
+ public:
+  PairGranularClump(class LAMMPS *);
+  ~PairGranularClump() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void setup() override;
+  void reset_dt() override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  void transfer_history(double *, double *, int, int) override;
+  double memory_usage() override;
+
+  static constexpr int MAXSUB = 4;    // sub-contacts per clump pair (2 x 2 spheres)
+  static constexpr int NHIST = 3;     // history values per sub-contact
+
+  // per-atom clump data: axis (3) and half centre distance a; nullptr if unavailable
+  double **clump;
+
+ protected:
+  double dt;
+  int freeze_group_bit;
+  int dtcheck;          // 0 off, 1 warn, 2 error
+  double dtsafety;      // time step must be <= dtsafety * 2 sqrt(m_min / k_max)
+  char *clump_name;     // name of the per-atom custom array (default "clump")
+  int clump_index;
+
+  DEMSPH::ContactCoeffs **coeffs;    // per type pair (after mixing)
+  int **explicit_pair;               // 1 if set by pair_coeff I J with I != J
+  double *onerad_dynamic, *onerad_frozen, *maxrad_dynamic, *maxrad_frozen;
+
+  class FixDummy *fix_dummy;
+  class FixNeighHistory *fix_history;
+  double contact_stats[2];
+
+  void allocate();
+  void check_clump_data();
+  void check_timestep();
+  int contact_pair(int i, int j, double *hist, int update, double *fi, double *ti,
+                   double *tj, double &energy, int &nsub);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
