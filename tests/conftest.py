@@ -1,0 +1,129 @@
+"""Shared helpers for the DEMSPH test suite.
+
+Tests run LAMMPS through its Python module with the DEMSPH plugin auto-loaded from
+LAMMPS_PLUGIN_PATH (set by build/env.sh; tools/run-tests.sh sources it).  Nothing here
+skips when the plugin is missing: a missing plugin is a failure.
+"""
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+POTENTIALS = ROOT / "potentials"
+
+
+def _load_env():
+    """Make the suite runnable without sourcing build/env.sh by hand."""
+    env_sh = ROOT / "build" / "env.sh"
+    if "LAMMPS_PLUGIN_PATH" in os.environ or not env_sh.exists():
+        return
+    out = subprocess.run(["bash", "-c", f"source {env_sh} && env -0"], capture_output=True,
+                         check=True).stdout.decode()
+    for item in out.split("\0"):
+        if "=" in item:
+            k, v = item.split("=", 1)
+            os.environ[k] = v
+
+
+_load_env()
+
+from lammps import lammps  # noqa: E402  (after the environment is set)
+
+
+def new_lammps(logfile="none"):
+    """A LAMMPS instance with the DEMSPH styles (raises if the plugin is not loaded)."""
+    L = lammps(cmdargs=["-log", logfile, "-screen", "none", "-nocite"])
+    if not L.has_style("pair", "granular/clump"):
+        L.close()
+        raise RuntimeError("DEMSPH plugin not loaded: is LAMMPS_PLUGIN_PATH set (build/env.sh)?")
+    return L
+
+
+@pytest.fixture
+def lmp():
+    L = new_lammps()
+    yield L
+    L.close()
+
+
+# LAMMPS header shared by many tests: SI units, clump property, sphere atoms
+HEADER = """
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+newton {newton}
+boundary {boundary}
+fix cl all property/atom d2_clump 4 ghost yes
+region box block {lo} {hi} {lo} {hi} {lo} {hi}
+create_box {ntypes} box
+"""
+
+
+def setup_box(L, lo=-0.02, hi=0.02, ntypes=1, boundary="f f f", newton="on"):
+    L.commands_string(HEADER.format(lo=lo, hi=hi, ntypes=ntypes, boundary=boundary,
+                                    newton=newton))
+
+
+def atoms(L, name, dim=3):
+    """Local per-atom array sorted by atom ID (serial runs)."""
+    tag = L.numpy.extract_atom("id").copy()
+    a = np.array(L.numpy.extract_atom(name)).copy()
+    order = np.argsort(tag)
+    return a[order]
+
+
+# ---------------------------------------------------------------- analytic clump geometry
+def union_volume(R, a):
+    """Union of two spheres of radius R at +/- a (MODEL.md section 1 formula, l = 2a)."""
+    l = 2.0 * a
+    return 2.0 * (4.0 / 3.0) * np.pi * R**3 - (np.pi / 12.0) * (4 * R + l) * (2 * R - l) ** 2
+
+
+def union_inertia_numeric(R, a, rho, n=4000):
+    """Principal inertia of the union by midpoint quadrature over discs (independent of the
+    closed forms in demsph_clump.h): Ia = Int rho pi r^4/2 dz, Ip = Int rho (pi r^4/4 + pi r^2 z^2) dz."""
+    zmax = a + R
+    z = -zmax + (np.arange(n) + 0.5) * (2 * zmax / n)
+    r2 = np.clip(R * R - (np.abs(z) - a) ** 2, 0.0, None)
+    dz = 2 * zmax / n
+    ia = np.sum(rho * np.pi * r2**2 / 2.0) * dz
+    ip = np.sum(rho * (np.pi * r2**2 / 4.0 + np.pi * r2 * z * z)) * dz
+    return ia, ip
+
+
+def lmp_exe():
+    exe = shutil.which("lmp")
+    if exe is None:
+        raise RuntimeError("lmp not on PATH: source build/env.sh")
+    return exe
+
+
+def run_lmp(input_text, workdir, nprocs=1, variables=None, timeout=600):
+    """Run the lmp executable (optionally under mpirun) on an input string; return the log."""
+    workdir = Path(workdir)
+    (workdir / "in.test").write_text(input_text)
+    cmd = [lmp_exe(), "-in", "in.test", "-log", "log.test", "-nocite"]
+    for k, v in (variables or {}).items():
+        cmd += ["-var", k, str(v)]
+    if nprocs > 1:
+        cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe",
+               "-x", "LAMMPS_PLUGIN_PATH", "-x", "LAMMPS_POTENTIALS", "-x", "LD_LIBRARY_PATH"] + cmd
+    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout)
+    if p.returncode != 0:
+        raise RuntimeError(f"lmp failed ({p.returncode}):\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
+    return (workdir / "log.test").read_text()
+
+
+def read_dump(path):
+    """Read a LAMMPS text dump written with 'modify sort id'; returns dict col -> array."""
+    lines = Path(path).read_text().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+    cols = lines[k].split()[2:]
+    data = np.array([[float(v) for v in l.split()] for l in lines[k + 1:]])
+    return {c: data[:, i] for i, c in enumerate(cols)}
