@@ -127,3 +127,22 @@ def read_dump(path):
     cols = lines[k].split()[2:]
     data = np.array([[float(v) for v in l.split()] for l in lines[k + 1:]])
     return {c: data[:, i] for i, c in enumerate(cols)}
+
+
+def parse_thermo(log):
+    """Thermo rows of a LAMMPS log as a list of dicts (all runs concatenated)."""
+    rows, header = [], None
+    for line in log.splitlines():
+        w = line.split()
+        if w and w[0] == "Step":
+            header = w
+            continue
+        if line.startswith("Loop time"):
+            header = None
+            continue
+        if header and len(w) == len(header):
+            try:
+                rows.append(dict(zip(header, map(float, w))))
+            except ValueError:
+                pass
+    return rows
