@@ -104,6 +104,20 @@ def lmp_exe():
     return exe
 
 
+def clean_mpi_env():
+    """Environment for a child mpirun/lmp: once this Python process has initialised MPI (the
+    lammps module does, as a singleton), Open MPI/PMIx variables in os.environ would make a
+    child mpirun believe it runs inside a job and fail silently.  Drop them."""
+    keep = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM",
+            "OMPI_MCA_rmaps_base_oversubscribe")
+    env = {}
+    for k, v in os.environ.items():
+        if k.startswith(("OMPI_", "PMIX_", "PMI_", "OPAL_", "PRTE_")) and k not in keep:
+            continue
+        env[k] = v
+    return env
+
+
 def run_lmp(input_text, workdir, nprocs=1, variables=None, timeout=600):
     """Run the lmp executable (optionally under mpirun) on an input string; return the log."""
     workdir = Path(workdir)
@@ -114,7 +128,8 @@ def run_lmp(input_text, workdir, nprocs=1, variables=None, timeout=600):
     if nprocs > 1:
         cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe",
                "-x", "LAMMPS_PLUGIN_PATH", "-x", "LAMMPS_POTENTIALS", "-x", "LD_LIBRARY_PATH"] + cmd
-    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout)
+    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout,
+                       env=clean_mpi_env())
     if p.returncode != 0:
         raise RuntimeError(f"lmp failed ({p.returncode}):\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
     return (workdir / "log.test").read_text()
