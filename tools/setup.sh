@@ -119,10 +119,13 @@ if [ ! -f "$venv/.complete" ]; then
   "$venv/bin/python" -m pip install -q numpy matplotlib h5py pytest
   # mpi4py from source against Debian's Open MPI (a binary wheel may bring another MPI)
   MPICC=mpicc "$venv/bin/python" -m pip install -q --no-binary mpi4py mpi4py
-  # lammps Python module: the package files plus a pointer to the shared library
-  cmake --build "$prefix/build" --target install-python > "$prefix/install-python.log" 2>&1 \
-    && "$venv/bin/python" -m pip install -q "$prefix"/build/lammps-*.whl 2>/dev/null \
-    || "$venv/bin/python" -m pip install -q "$src/python"
+  # lammps Python module: build its wheel (bundling liblammps.so) with LAMMPS's own
+  # install.py in no-install mode, then install it into the venv only
+  (cd "$prefix/build" && "$venv/bin/python" "$src/python/install.py" -p "$src/python/lammps" \
+      -l "$prefix/build/liblammps.so" -w "$prefix/build" -v "$src/src/version.h" -n) \
+      > "$prefix/install-python.log" 2>&1 || { tail -n 30 "$prefix/install-python.log" >&2; exit 1; }
+  "$venv/bin/python" -m pip install -q --force-reinstall "$prefix"/build/lammps-*.whl
+  "$venv/bin/python" -c "import lammps, mpi4py, numpy, matplotlib, h5py, pytest"
   touch "$venv/.complete"
 fi
 
