@@ -239,3 +239,42 @@ def test_tangential_force_scales_with_kt():
         L.close()
     assert out[1] == pytest.approx(2 * out[0], rel=1e-9)
     assert out[0] > 0
+
+
+def test_single_matches_compute_and_leaves_history_alone():
+    """compute pair/local calls single(): its force must equal the one compute() applied, with
+    a loaded tangential spring, and calling it every step must not change the trajectory
+    (single() must not touch the contact history)."""
+    from conftest import new_lammps
+
+    def scene(with_local):
+        L = new_lammps()
+        setup_box(L)
+        L.command("create_atoms 1 single 0 0 0")
+        L.command(f"create_atoms 1 single 0.00448 0.0 0.0")
+        L.command(f"set_clump all diameter {D} overlap 0.8 density {RHO} axis 0.3 1 0.2")
+        L.command("pair_style granular/clump")
+        L.command("pair_coeff * * kn 5e4 kt 5e4 mu 0.3")  # soft: contact lasts the run
+        L.command("group b id 2")
+        L.command("velocity b set -0.02 0.2 0.1")
+        L.command("fix nve all nve/clump")
+        L.command("timestep 1e-7")
+        if with_local:
+            L.command("compute pl all pair/local p1 p2 p3 p4")
+            L.command("dump d all local 1 /dev/null c_pl[1] c_pl[2] c_pl[3] c_pl[4]")
+        L.command("run 100")
+        return L
+
+    L = scene(True)
+    f = atoms(L, "f")
+    pl = np.array(L.numpy.extract_compute("pl", 2, 2)).reshape(-1, 4)  # local array
+    x1 = atoms(L, "x")
+    L.close()
+    assert pl.shape[0] == 1 and pl[0, 3] == 3  # (+,+), (-,-) and one crossed sub-contact
+    assert np.abs(f[0, 1:]).max() > 1e-3 * np.abs(f[0, 0]), "tangential spring must be loaded"
+    # single returns the force on i; i is the first atom of the pair in the list
+    assert np.allclose(np.abs(pl[0, :3]), np.abs(f[0]), rtol=1e-12, atol=1e-9 * np.abs(f).max())
+    L = scene(False)
+    x2 = atoms(L, "x")
+    L.close()
+    np.testing.assert_array_equal(x1, x2)

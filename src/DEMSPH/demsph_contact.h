@@ -33,7 +33,7 @@ namespace DEMSPH {
   //   vrel   velocity of i relative to j at the contact point
   //   meff   effective mass m_i m_j / (m_i + m_j) (for the dashpots)
   //   dt     time step; s[3] tangential spring displacement (global frame, history)
-  //   update 0: do not modify s (for single())
+  //   update 0: s is the spring already updated this step (single()): used as is, not modified
   // Normal: Fn = kn delta - cn vn, cn = 2 zn sqrt(meff kn); tangential: s is rotated
   // into the current tangent plane (magnitude kept), incremented by vt dt, then
   // Ft = -kt s - ct vt, ct = 2 zt sqrt(meff kt), capped at mu |Fn| with s rescaled so that
@@ -49,24 +49,26 @@ namespace DEMSPH {
     const double fn = c.kn * delta - cn * vn;
 
     double sh[3] = {s[0], s[1], s[2]};
-    // rotate the spring into the current tangent plane, keeping its length
-    const double sn = sh[0] * n[0] + sh[1] * n[1] + sh[2] * n[2];
-    if (sn != 0.0) {
-      const double mag0 = sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2];
-      sh[0] -= sn * n[0];
-      sh[1] -= sn * n[1];
-      sh[2] -= sn * n[2];
-      const double mag1 = sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2];
-      if (mag1 > 0.0) {
-        const double scale = std::sqrt(mag0 / mag1);
-        sh[0] *= scale;
-        sh[1] *= scale;
-        sh[2] *= scale;
+    if (update) {
+      // rotate the spring into the current tangent plane, keeping its length
+      const double sn = sh[0] * n[0] + sh[1] * n[1] + sh[2] * n[2];
+      if (sn != 0.0) {
+        const double mag0 = sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2];
+        sh[0] -= sn * n[0];
+        sh[1] -= sn * n[1];
+        sh[2] -= sn * n[2];
+        const double mag1 = sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2];
+        if (mag1 > 0.0) {
+          const double scale = std::sqrt(mag0 / mag1);
+          sh[0] *= scale;
+          sh[1] *= scale;
+          sh[2] *= scale;
+        }
       }
+      sh[0] += vt[0] * dt;
+      sh[1] += vt[1] * dt;
+      sh[2] += vt[2] * dt;
     }
-    sh[0] += vt[0] * dt;
-    sh[1] += vt[1] * dt;
-    sh[2] += vt[2] * dt;
 
     double ft[3] = {-c.kt * sh[0] - ct * vt[0], -c.kt * sh[1] - ct * vt[1],
                     -c.kt * sh[2] - ct * vt[2]};
