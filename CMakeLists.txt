@@ -67,3 +67,12 @@ else()
 endif()
 
 install(TARGETS demsphplugin LIBRARY DESTINATION lib/lammps/plugins)
+
+# unit tests of the stateless physics headers (no LAMMPS needed); run by tests/test_cpp_units.py
+option(DEMSPH_BUILD_TESTS "Build the C++ unit tests of DEMSPH's pure functions" ON)
+if(DEMSPH_BUILD_TESTS)
+  add_executable(demsph_unit_tests ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/test_pure_functions.cpp)
+  target_include_directories(demsph_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/DEMSPH)
+  enable_testing()
+  add_test(NAME demsph_unit_tests COMMAND demsph_unit_tests)
+endif()

@@ -1,0 +1,127 @@
+// Unit tests of DEMSPH's stateless physics (no LAMMPS instance needed).
+// Built by CMake as demsph_unit_tests and run by tests/test_cpp_units.py.
+#include "demsph_clump.h"
+#include "demsph_contact.h"
+
+#include <cmath>
+#include <cstdio>
+#include <initializer_list>
+
+using namespace LAMMPS_NS::DEMSPH;
+
+static int failures = 0, checks = 0;
+static void check_close(const char *what, double got, double want, double rtol, double atol = 0.0)
+{
+  ++checks;
+  if (!(std::fabs(got - want) <= atol + rtol * std::fabs(want))) {
+    ++failures;
+    std::printf("FAIL %s: got %.17g want %.17g\n", what, got, want);
+  }
+}
+
+// Simpson quadrature of the union's disc integrals (independent of the closed forms)
+static void union_numeric(double R, double a, double &V, double &ia, double &ip)
+{
+  const int n = 200000;    // even
+  const double z0 = -(a + R), h = 2.0 * (a + R) / n;
+  V = ia = ip = 0.0;
+  for (int k = 0; k <= n; k++) {
+    const double z = z0 + k * h;
+    double r2 = R * R - (std::fabs(z) - a) * (std::fabs(z) - a);
+    if (r2 < 0) r2 = 0;
+    const double w = (k == 0 || k == n) ? 1.0 : ((k % 2) ? 4.0 : 2.0);
+    V += w * PI * r2;
+    ia += w * PI * r2 * r2 / 2.0;
+    ip += w * (PI * r2 * r2 / 4.0 + PI * r2 * z * z);
+  }
+  V *= h / 3.0;
+  ia *= h / 3.0;
+  ip *= h / 3.0;
+}
+
+int main()
+{
+  // --- clump geometry
+  const double R = 2.25e-3;
+  for (double ov : {0.0, 0.2, 0.5, 0.8, 0.95}) {
+    const double a = clump_half_length(2 * R, ov), l = 2 * a;
+    const double vref = 2.0 * 4.0 / 3.0 * PI * R * R * R - PI / 12.0 * (4 * R + l) * (2 * R - l) * (2 * R - l);
+    check_close("union volume vs MODEL.md formula", clump_volume(R, a), vref, 1e-13);
+    double V, ia, ip, iax, iperp;
+    union_numeric(R, a, V, ia, ip);
+    clump_inertia_density(R, a, iax, iperp);
+    check_close("union volume vs quadrature", clump_volume(R, a), V, 1e-8);
+    check_close("axial inertia vs quadrature", iax, ia, 1e-7);
+    check_close("perpendicular inertia vs quadrature", iperp, ip, 1e-7);
+  }
+  // single sphere: I = 2/5 m R^2 about any axis
+  double ja, jp;
+  clump_inertia_per_mass(R, 0.0, ja, jp);
+  check_close("sphere inertia axial", ja, 0.4 * R * R, 1e-13);
+  check_close("sphere inertia perp", jp, 0.4 * R * R, 1e-13);
+  // Table 3 grain reference numbers (MODEL.md section 7)
+  const double a80 = clump_half_length(4.5e-3, 0.8);
+  check_close("Table 3 half length", a80, 0.45e-3, 1e-13);
+  check_close("Table 3 mass", 2650.0 * clump_volume(R, a80), 1.6387e-4, 1e-4);
+  clump_inertia_per_mass(R, a80, ja, jp);
+  const double m = 2650.0 * clump_volume(R, a80);
+  check_close("Table 3 Ia", m * ja, 3.495e-10, 2e-4);
+  check_close("Table 3 Ip", m * jp, 4.270e-10, 2e-4);
+
+  // --- contact law
+  const ContactCoeffs c = {5e6, 4e6, 0.5, 0.0, 0.0};
+  const double n[3] = {1, 0, 0};
+  double s[3] = {0, 0, 0};
+  ContactResult r;
+  const double v0[3] = {0, 0, 0};
+  linear_contact(n, 1e-4, v0, 1e-4, 1e-6, c, s, 1, r);
+  check_close("normal force kn delta", r.f[0], 500.0, 1e-14);
+  check_close("energy 1/2 kn d^2", r.energy, 0.5 * 5e6 * 1e-8, 1e-14);
+  // tangential increment: s += vt dt, Ft = -kt s
+  const double vt[3] = {0.0, 0.3, 0.0};
+  linear_contact(n, 1e-4, vt, 1e-4, 1e-6, c, s, 1, r);
+  check_close("spring increment", s[1], 0.3e-6, 1e-14);
+  check_close("tangential force -kt s", r.f[1], -4e6 * 0.3e-6, 1e-14);
+  // update = 0 leaves the spring untouched and reproduces the force
+  double s_before = s[1];
+  ContactResult r2;
+  linear_contact(n, 1e-4, vt, 1e-4, 1e-6, c, s, 0, r2);
+  check_close("single(): spring unchanged", s[1], s_before, 0.0);
+  check_close("single(): same force", r2.f[1], r.f[1], 1e-15);
+  // Coulomb cap and rescaled spring: |Ft| = mu Fn, -kt s = Ft
+  const double vfast[3] = {0.0, 0.0, 1000.0};
+  linear_contact(n, 1e-4, vfast, 1e-4, 1e-6, c, s, 1, r);
+  check_close("Coulomb cap", std::hypot(r.f[1], r.f[2]), 0.5 * 500.0, 1e-13);
+  check_close("spring rescaled to the cap", 4e6 * std::hypot(s[1], s[2]), 0.5 * 500.0, 1e-13);
+  ++checks;
+  if (!r.slip) { ++failures; std::printf("FAIL slip flag not set\n"); }
+  // spring rotation into a new tangent plane keeps the magnitude
+  double s2[3] = {0.0, 1e-6, 0.0};
+  const double n2[3] = {std::sqrt(0.5), std::sqrt(0.5), 0.0};
+  linear_contact(n2, 1e-4, v0, 1e-4, 1e-6, c, s2, 1, r);
+  check_close("rotated spring keeps length", std::sqrt(s2[0] * s2[0] + s2[1] * s2[1] + s2[2] * s2[2]), 1e-6, 1e-13);
+  check_close("rotated spring is tangent", s2[0] * n2[0] + s2[1] * n2[1] + s2[2] * n2[2], 0.0, 0.0, 1e-20);  // round-off of a 1e-6 vector
+  // normal dashpot: Fn = kn d - 2 zeta sqrt(meff kn) vn
+  const ContactCoeffs cd = {5e6, 4e6, 0.5, 0.3, 0.0};
+  double s3[3] = {0, 0, 0};
+  const double vn[3] = {-0.1, 0, 0};
+  linear_contact(n, 1e-4, vn, 2e-4, 1e-6, cd, s3, 1, r);
+  check_close("normal dashpot", r.fn, 500.0 + 2 * 0.3 * std::sqrt(2e-4 * 5e6) * 0.1, 1e-14);
+
+  // --- mixing
+  ContactCoeffs a1 = {5e6, 5e6, 0.5, 0.1, 0.1}, a2 = {5e6, 5e6, 0.0, 0.4, 0.0};
+  ContactCoeffs mx = mix_coeffs(a1, a2);
+  check_close("equal stiffness mixes to itself", mx.kn, 5e6, 1e-15);
+  check_close("friction takes the minimum", mx.mu, 0.0, 0.0);
+  check_close("damping ratio geometric mean", mx.zn, 0.2, 1e-15);
+  check_close("series rule", mix_series(1e6, 3e6), 2 * 3e12 / 4e6, 1e-15);
+
+  // --- local damping: F - alpha |F| sign(v)
+  check_close("damping, v > 0", local_damping(10.0, 1.0, 0.7), 3.0, 1e-15);
+  check_close("damping, v < 0", local_damping(10.0, -1.0, 0.7), 17.0, 1e-15);
+  check_close("damping, F < 0, v > 0", local_damping(-10.0, 1.0, 0.7), -17.0, 1e-15);
+  check_close("damping, v = 0", local_damping(10.0, 0.0, 0.7), 10.0, 0.0);
+
+  std::printf("%d passed, %d failed\n", checks - failures, failures);
+  return failures ? 1 : 0;
+}
