@@ -89,6 +89,8 @@ CASES = {
     "fix nve/clump bad damp": (base() + CLUMPS + "fix 1 all nve/clump damp 1.5\n", "damp value 1.5"),
     "fix nve/clump unknown keyword": (base() + CLUMPS + "fix 1 all nve/clump dump 0.5\n",
                                       "Unknown fix nve/clump keyword dump"),
+    "2d simulation": (base().replace("boundary f f f", "dimension 2\nboundary f f p").replace("-0.02 0.02\ncreate_box", "-0.001 0.001\ncreate_box")
+                      + CLUMPS + GOOD_PAIR + "run 0\n", "requires a 3d simulation"),
     "fix nve/clump on atomic": (base(atom_style="atomic") + "fix 1 all nve/clump\n",
                                 "requires atom attributes radius, rmass, omega, torque"),
     "time step too large (error mode)": (base() + CLUMPS + "pair_style granular/clump dtcheck error\n"
@@ -111,16 +113,16 @@ def test_bad_input_gives_clear_error(name):
 
 
 def test_time_step_warning(tmp_path):
-    """dtcheck warn (default): dt above 0.5 * 2 sqrt(m_min/k_max) warns and runs.
-    m = 1.63865e-4 kg, k = 5e6 N/m: 2 sqrt(m/k) = 1.14496e-5 s, limit 5.72478e-6 s."""
+    """dtcheck warn (default): dt above 0.35 * 2 sqrt(m_min/k_max) warns and runs.
+    m = 1.63865e-4 kg, k = 5e6 N/m: 2 sqrt(m/k) = 1.14496e-5 s, limit 4.00734e-6 s."""
     log = tmp_path / "log.lammps"
     L = new_lammps(str(log))
     try:
-        L.commands_string(base() + CLUMPS + GOOD_PAIR + "fix 1 all nve/clump\ntimestep 6e-6\nrun 0\n")
-        L.command("timestep 5.5e-6")
+        L.commands_string(base() + CLUMPS + GOOD_PAIR + "fix 1 all nve/clump\ntimestep 4.1e-6\nrun 0\n")
+        L.command("timestep 3.9e-6")
         L.command("run 0")
     finally:
         L.close()
     text = log.read_text()
     assert text.count("exceeds the stable limit") == 1
-    assert "= 5.72478e-06" in text
+    assert "= 4.00734e-06" in text

@@ -97,16 +97,21 @@ def build_input(steps_before, steps_after, restart=None, dumpname="final.dump"):
     s += DYNAMICS
     s += f"run {steps_before}\n"
     if restart:
-        s += f"write_restart {restart}\n"
+        s += f"write_restart {restart}\nwrite_data mid.data\n"
     if steps_after:
         s += f"run {steps_after}\n"
     s += DUMP.format(name=dumpname)
     return s
 
 
+BOX = 6 * 5.0e-3  # periodic box length of lattice_data()
+
+
 def compare(d1, d2, xtol, vtol):
     for k in ("x", "y", "z"):
-        np.testing.assert_allclose(d1[k], d2[k], rtol=0, atol=xtol)
+        d = d1[k] - d2[k]
+        d -= BOX * np.round(d / BOX)  # an atom may be wrapped in one run, not yet in the other
+        np.testing.assert_allclose(d, 0.0, rtol=0, atol=xtol)
     vscale = max(np.abs(d1["vx"]).max(), 1e-30)
     for k in ("vx", "vy", "vz"):
         np.testing.assert_allclose(d1[k], d2[k], rtol=0, atol=vtol * vscale)
@@ -129,7 +134,7 @@ def test_ranks_and_newton_give_same_trajectory(serial_run, tmp_path, nprocs, new
     lattice_data(tmp_path / "data.lattice")
     # contacts must have happened during the run (else the test proves nothing)
     contacts = [row["c_p[1]"] for row in parse_thermo(log)]
-    assert len(contacts) >= 3 and min(contacts) > 20
+    assert len(contacts) >= 3 and max(contacts) > 100 and min(contacts) > 5
     run_lmp(build_input(200, 0), tmp_path, nprocs, {"newton": newton})
     out = read_dump(tmp_path / "final.dump")
     assert len(out["x"]) == 216
@@ -166,10 +171,38 @@ def test_restart_continues_identically_with_contact_history(tmp_path, nprocs):
     for k in ("d2_clump[1]", "d2_clump[2]", "d2_clump[3]"):
         np.testing.assert_allclose(full[k], cont[k], atol=1e-9)
 
-    lost = RESTART_TAIL.format(restart="mid.restart",
-                               pair="pair_style none\npair_style granular/clump\npair_coeff 1 1 kn 5e6 kt 5e6 mu 0.5 dampn 0.1\npair_coeff 2 2 kn 2e6 kt 1.5e6 mu 0.3",
-                               steps=200)
-    run_lmp("newton on\n" + lost + DUMP.format(name="lost.dump"), tmp_path, nprocs)
+    # control: the same state from a data file (positions, velocities, spins, axes, but no
+    # contact history) must continue differently
+    lost = f"""
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+newton on
+boundary p p p
+fix cl all property/atom d2_clump 4 ghost yes
+read_data mid.data fix cl NULL cl
+pair_style granular/clump
+pair_coeff 1 1 kn 5e6 kt 5e6 mu 0.5 dampn 0.1
+pair_coeff 2 2 kn 2e6 kt 1.5e6 mu 0.3
+{DYNAMICS}
+run 200
+"""
+    run_lmp(lost + DUMP.format(name="lost.dump"), tmp_path, nprocs)
     lostd = read_dump(tmp_path / "lost.dump")
     dv = np.abs(lostd["vx"] - full["vx"]).max() / np.abs(full["vx"]).max()
     assert dv > 1e-6, "losing the contact history should change the continuation"
+
+
+def test_split_run_equals_single_run(tmp_path):
+    """'run 200' and 'run 100; run 100' give the same trajectory: the force evaluation in a
+    run's setup must not advance the tangential springs.  Without dashpots only: a run's
+    setup evaluates velocity-dependent forces with full-step velocities where the step itself
+    uses half-step ones (as in every LAMMPS granular style), so with dampn > 0 split runs
+    differ by O(dt) in the damping force."""
+    lattice_data(tmp_path / "data.lattice")
+    nodamp = lambda text: text.replace("dampn 0.1", "dampn 0.0")
+    run_lmp(nodamp(build_input(200, 0, dumpname="one.dump")), tmp_path, 1, {"newton": "on"})
+    run_lmp(nodamp(build_input(100, 100, dumpname="two.dump")), tmp_path, 1, {"newton": "on"})
+    compare(read_dump(tmp_path / "one.dump"), read_dump(tmp_path / "two.dump"),
+            xtol=1e-10 * D, vtol=1e-8)

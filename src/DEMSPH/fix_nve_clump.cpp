@@ -21,7 +21,7 @@
 #include "demsph_contact.h"
 #include "error.h"
 #include "force.h"
-#include "respa.h"
+#include "domain.h"
 #include "update.h"
 
 #include <cmath>
@@ -82,6 +82,9 @@ int FixNVEClump::setmask()
 
 void FixNVEClump::init()
 {
+  if (domain->dimension != 3) error->all(FLERR, "Fix nve/clump requires a 3d simulation");
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Fix nve/clump does not support run_style respa");
   dtv = update->dt;
   dtf = 0.5 * update->dt * force->ftm2v;
 

@@ -14,6 +14,7 @@
 #include "citeme.h"
 #include "comm.h"
 #include "demsph_material.h"
+#include "domain.h"
 #include "error.h"
 #include "fix.h"
 #include "fix_dummy.h"
@@ -63,12 +64,11 @@ PairGranularClump::PairGranularClump(LAMMPS *lmp) : Pair(lmp)
 
   dt = update->dt;
   dtcheck = 1;
-  dtsafety = 0.5;
+  dtsafety = 0.35;
   clump_name = utils::strdup("clump");
   clump_index = -1;
   clump = nullptr;
   coeffs = nullptr;
-  explicit_pair = nullptr;
   onerad_dynamic = onerad_frozen = maxrad_dynamic = maxrad_frozen = nullptr;
   freeze_group_bit = 0;
   contact_stats[0] = contact_stats[1] = 0.0;
@@ -76,7 +76,7 @@ PairGranularClump::PairGranularClump(LAMMPS *lmp) : Pair(lmp)
   // placeholder so the history fix keeps its place in the fix list (before integrators)
   fix_history = nullptr;
   fix_dummy = dynamic_cast<FixDummy *>(
-      modify->add_fix("NEIGH_HISTORY_CLUMP_DUMMY" + std::to_string(instance_me) + " all DUMMY"));
+      modify->add_fix("NEIGH_HISTORY_CLUMP_DUMMY all DUMMY"));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -88,15 +88,14 @@ PairGranularClump::~PairGranularClump()
   delete[] clump_name;
   if (modify->nfix) {
     if (!fix_history)
-      modify->delete_fix("NEIGH_HISTORY_CLUMP_DUMMY" + std::to_string(instance_me));
+      modify->delete_fix("NEIGH_HISTORY_CLUMP_DUMMY");
     else
-      modify->delete_fix("NEIGH_HISTORY_CLUMP" + std::to_string(instance_me));
+      modify->delete_fix("NEIGH_HISTORY_CLUMP");
   }
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
     memory->destroy(coeffs);
-    memory->destroy(explicit_pair);
     delete[] onerad_dynamic;
     delete[] onerad_frozen;
     delete[] maxrad_dynamic;
@@ -109,7 +108,7 @@ PairGranularClump::~PairGranularClump()
    returns number of touching sub-contacts; fi = force on i, ti/tj torques on i/j
 ------------------------------------------------------------------------- */
 
-int PairGranularClump::contact_pair(int i, int j, double *hist, int update, double *fi,
+int PairGranularClump::contact_pair(int i, int j, double *hist, int hist_update, double *fi,
                                     double *ti, double *tj, double &energy, int &nsub)
 {
   double **x = atom->x;
@@ -157,7 +156,7 @@ int PairGranularClump::contact_pair(int i, int j, double *hist, int update, doub
       const double d[3] = {pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]};
       const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
       if (rsq >= radsum * radsum || rsq == 0.0) {
-        if (update) h[0] = h[1] = h[2] = 0.0;
+        if (hist_update) h[0] = h[1] = h[2] = 0.0;
         continue;
       }
       const double r = sqrt(rsq);
@@ -175,7 +174,7 @@ int PairGranularClump::contact_pair(int i, int j, double *hist, int update, doub
           v[i][1] + wi[2] * ri[0] - wi[0] * ri[2] - v[j][1] - (wj[2] * rj[0] - wj[0] * rj[2]),
           v[i][2] + wi[0] * ri[1] - wi[1] * ri[0] - v[j][2] - (wj[0] * rj[1] - wj[1] * rj[0])};
 
-      DEMSPH::linear_contact(n, delta, vrel, meff, dt, c, h, update, res);
+      DEMSPH::linear_contact(n, delta, vrel, meff, dt, c, h, hist_update, res);
 
       const double *F = res.f;
       fi[0] += F[0];
@@ -217,6 +216,9 @@ void PairGranularClump::compute(int eflag, int vflag)
   int **firsttouch = fix_history->firstflag;
   double **firsthistory = fix_history->firstvalue;
 
+  // the force evaluation of run setup must not advance the springs (else "run N" and
+  // "run N/2; run N/2" would differ by one increment)
+  const int hist_update = update->setupflag ? 0 : 1;
   double nsub_total = 0.0, npair_total = 0.0;
   double fi[3], ti[3], tj[3], energy;
   int nsub;
@@ -237,13 +239,13 @@ void PairGranularClump::compute(int eflag, int vflag)
       const double rsq = dx * dx + dy * dy + dz * dz;
       const double radsum = radius[i] + radius[j];
       if (rsq >= radsum * radsum) {
-        if (touch[jj]) {
+        if (touch[jj] && hist_update) {
           touch[jj] = 0;
           for (int k = 0; k < HISTSIZE; k++) hist[k] = 0.0;
         }
         continue;
       }
-      contact_pair(i, j, hist, 1, fi, ti, tj, energy, nsub);
+      contact_pair(i, j, hist, hist_update, fi, ti, tj, energy, nsub);
       touch[jj] = (nsub > 0) ? 1 : 0;
       if (!nsub) continue;
 
@@ -313,11 +315,9 @@ void PairGranularClump::allocate()
   memory->create(setflag, n + 1, n + 1, "pair:setflag");
   memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
   memory->create(coeffs, n + 1, n + 1, "pair:coeffs");
-  memory->create(explicit_pair, n + 1, n + 1, "pair:explicit_pair");
   for (int i = 0; i <= n; i++)
     for (int j = 0; j <= n; j++) {
       setflag[i][j] = 0;
-      explicit_pair[i][j] = 0;
       coeffs[i][j] = {0.0, 0.0, 0.0, 0.0, 0.0};
     }
   onerad_dynamic = new double[n + 1];
@@ -348,7 +348,6 @@ void PairGranularClump::coeff(int narg, char **arg)
       auto mat = DEMSPH::read_material(lmp, arg[3], arg[3 + t], "pair granular/clump");
       coeffs[t][t] = mat.c;
       setflag[t][t] = 1;
-      explicit_pair[t][t] = 1;
     }
     return;
   }
@@ -360,8 +359,12 @@ void PairGranularClump::coeff(int narg, char **arg)
   ContactCoeffs c = {-1.0, -1.0, -1.0, 0.0, 0.0};
   int iarg = 2;
   while (iarg < narg) {
+    const char *kw = arg[iarg];
+    if (strcmp(kw, "kn") != 0 && strcmp(kw, "kt") != 0 && strcmp(kw, "mu") != 0 &&
+        strcmp(kw, "dampn") != 0 && strcmp(kw, "dampt") != 0)
+      error->all(FLERR, "Unknown pair_coeff granular/clump keyword {}", kw);
     if (iarg + 2 > narg)
-      error->all(FLERR, "pair_coeff granular/clump keyword {} needs a value", arg[iarg]);
+      error->all(FLERR, "pair_coeff granular/clump keyword {} needs a value", kw);
     const double val = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
     if (strcmp(arg[iarg], "kn") == 0) {
       if (val <= 0.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for kn: must be > 0", arg[iarg + 1]);
@@ -391,7 +394,6 @@ void PairGranularClump::coeff(int narg, char **arg)
     for (int j = MAX(jlo, i); j <= jhi; j++) {
       coeffs[i][j] = coeffs[j][i] = c;
       setflag[i][j] = 1;
-      explicit_pair[i][j] = explicit_pair[j][i] = 1;
       count++;
     }
   if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients");
@@ -406,6 +408,7 @@ void PairGranularClump::init_style()
                "(atom_style sphere)");
   if (comm->ghost_velocity == 0)
     error->all(FLERR, "Pair granular/clump requires ghost atoms store velocity: use comm_modify vel yes");
+  if (domain->dimension != 3) error->all(FLERR, "Pair granular/clump requires a 3d simulation");
 
   int flag, cols, ghost;
   clump_index = atom->find_custom_ghost(clump_name, flag, cols, ghost);
@@ -425,13 +428,15 @@ void PairGranularClump::init_style()
   dt = update->dt;
 
   if (fix_history == nullptr) {
-    auto cmd = fmt::format("NEIGH_HISTORY_CLUMP{} all NEIGH_HISTORY {}", instance_me, HISTSIZE);
+    // fixed ID (as pair granular): a restart file's history is found again whatever number
+    // of pair styles the reading process created before
+    auto cmd = fmt::format("NEIGH_HISTORY_CLUMP all NEIGH_HISTORY {}", HISTSIZE);
     fix_history = dynamic_cast<FixNeighHistory *>(
-        modify->replace_fix("NEIGH_HISTORY_CLUMP_DUMMY" + std::to_string(instance_me), cmd, 1));
+        modify->replace_fix("NEIGH_HISTORY_CLUMP_DUMMY", cmd, 1));
     fix_history->pair = this;
   } else {
     fix_history = dynamic_cast<FixNeighHistory *>(
-        modify->get_fix_by_id("NEIGH_HISTORY_CLUMP" + std::to_string(instance_me)));
+        modify->get_fix_by_id("NEIGH_HISTORY_CLUMP"));
     if (!fix_history) error->all(FLERR, "Could not find pair granular/clump fix neigh history");
   }
 
@@ -496,7 +501,9 @@ double PairGranularClump::init_one(int i, int j)
     if (!setflag[i][i] || !setflag[j][j])
       error->all(FLERR, "Pair granular/clump coefficients for types {} {} are not set", i, j);
     coeffs[i][j] = DEMSPH::mix_coeffs(coeffs[i][i], coeffs[j][j]);
-  }
+    did_mix = true;
+  } else
+    did_mix = false;
   coeffs[j][i] = coeffs[i][j];
 
   // cutoff: largest bounding radii of the two types (frozen-frozen pairs do not interact)
@@ -577,8 +584,7 @@ void PairGranularClump::read_restart(FILE *fp)
         if (me == 0) utils::sfread(FLERR, &coeffs[i][j], sizeof(ContactCoeffs), 1, fp, nullptr, error);
         MPI_Bcast(&coeffs[i][j], 5, MPI_DOUBLE, 0, world);
         coeffs[j][i] = coeffs[i][j];
-        explicit_pair[i][j] = explicit_pair[j][i] = 1;
-      }
+        }
     }
 }
 

@@ -54,7 +54,6 @@ class PairGranularClump : public Pair {
   int clump_index;
 
   DEMSPH::ContactCoeffs **coeffs;    // per type pair (after mixing)
-  int **explicit_pair;               // 1 if set by pair_coeff I J with I != J
   double *onerad_dynamic, *onerad_frozen, *maxrad_dynamic, *maxrad_frozen;
 
   class FixDummy *fix_dummy;
@@ -64,7 +63,7 @@ class PairGranularClump : public Pair {
   void allocate();
   void check_clump_data();
   void check_timestep();
-  int contact_pair(int i, int j, double *hist, int update, double *fi, double *ti,
+  int contact_pair(int i, int j, double *hist, int hist_update, double *fi, double *ti,
                    double *tj, double &energy, int &nsub);
 };
 
