@@ -141,6 +141,26 @@ static inline void omega_of(const double *L, const double *e, double ia, double 
   w[2] = L[2] / ip + c * e[2];
 }
 
+// half-kick of the rotation by the torque t: a single sphere (a = 0) updates w directly and
+// returns false; a clump gets L = I(e) w + dtf t and returns true (caller then sets w)
+static inline bool spin_kick(double m, double radius, double a, const double *e, double *w,
+                             const double *t, double dtf, double &ia, double &ip, double *L)
+{
+  inertia_of(m, radius, a, ia, ip);
+  if (a <= 0.0) {
+    const double dtirot = dtf / ia;
+    w[0] += dtirot * t[0];
+    w[1] += dtirot * t[1];
+    w[2] += dtirot * t[2];
+    return false;
+  }
+  angmom_of(w, e, ia, ip, L);
+  L[0] += dtf * t[0];
+  L[1] += dtf * t[1];
+  L[2] += dtf * t[2];
+  return true;
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixNVEClump::initial_integrate(int /*vflag*/)
@@ -167,22 +187,9 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
     x[i][1] += dtv * v[i][1];
     x[i][2] += dtv * v[i][2];
 
-    const double a = cl[i][3];
-    double ia, ip;
-    inertia_of(rmass[i], radius[i], a, ia, ip);
-    if (a <= 0.0) {
-      const double dtirot = dtf / ia;
-      omega[i][0] += dtirot * torque[i][0];
-      omega[i][1] += dtirot * torque[i][1];
-      omega[i][2] += dtirot * torque[i][2];
-      continue;
-    }
     double *e = cl[i];
-    double L[3];
-    angmom_of(omega[i], e, ia, ip, L);
-    L[0] += dtf * torque[i][0];
-    L[1] += dtf * torque[i][1];
-    L[2] += dtf * torque[i][2];
+    double ia, ip, L[3];
+    if (!spin_kick(rmass[i], radius[i], e[3], e, omega[i], torque[i], dtf, ia, ip, L)) continue;
     const double lmag = sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
     if (lmag > 0.0) {
       // Rodrigues rotation of e about k = L/|L| by theta = |L| dt / Ip
@@ -231,22 +238,9 @@ void FixNVEClump::final_integrate()
     v[i][1] += dtfm * f[i][1];
     v[i][2] += dtfm * f[i][2];
 
-    const double a = cl[i][3];
-    double ia, ip;
-    inertia_of(rmass[i], radius[i], a, ia, ip);
-    if (a <= 0.0) {
-      const double dtirot = dtf / ia;
-      omega[i][0] += dtirot * torque[i][0];
-      omega[i][1] += dtirot * torque[i][1];
-      omega[i][2] += dtirot * torque[i][2];
-      continue;
-    }
-    double L[3];
-    angmom_of(omega[i], cl[i], ia, ip, L);
-    L[0] += dtf * torque[i][0];
-    L[1] += dtf * torque[i][1];
-    L[2] += dtf * torque[i][2];
-    omega_of(L, cl[i], ia, ip, omega[i]);
+    double ia, ip, L[3];
+    if (spin_kick(rmass[i], radius[i], cl[i][3], cl[i], omega[i], torque[i], dtf, ia, ip, L))
+      omega_of(L, cl[i], ia, ip, omega[i]);
   }
 }
 
