@@ -133,8 +133,8 @@ fi
 bdir=$here/build
 cmake -S "$here" -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DLAMMPS_SOURCE_DIR="$src" -DLAMMPS_DIR="$prefix/install/lib/cmake/LAMMPS" \
-  -DCMAKE_CXX_COMPILER=mpicxx -DCMAKE_CXX_COMPILER_LAUNCHER=ccache > "$bdir.cmake.log" 2>&1 \
-  || { cat "$bdir.cmake.log" >&2; exit 1; }
+  -DCMAKE_CXX_COMPILER=mpicxx -DCMAKE_CXX_COMPILER_LAUNCHER=ccache > "$cache/plugin-cmake.log" 2>&1 \
+  || { cat "$cache/plugin-cmake.log" >&2; exit 1; }
 CCACHE_DIR=$cache/ccache cmake --build "$bdir" -j "$jobs"
 
 # ---------------------------------------------------------------- 6. environment file
