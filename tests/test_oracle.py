@@ -317,12 +317,11 @@ def test_oracle_detects_wrong_inertia(tmp_path, inertia):
     assert de > 5 * TOL_E
 
 
-@pytest.mark.xfail(strict=True, reason="pair granular/clump increments the tangential springs "
-                   "in the setup force computation of every run command (update->setupflag is "
-                   "ignored), so a simulation split into several runs differs from one run")
 def test_oracle_split_runs():
     """Splitting the simulation into ordinary 'run N' commands (each with a setup) must not
-    change the result: pair granular keeps its history unchanged during setup."""
+    change the result: like pair granular, granular/clump must not advance its tangential
+    springs in the setup force computation (this failed before commit 418581f: 30 extra
+    setups moved the velocities by 0.1 - 0.4 v_rms)."""
     import tempfile
     from pathlib import Path
     state = initial_state(SEEDS[0])
