@@ -34,13 +34,14 @@ namespace DEMSPH {
   //   meff   effective mass m_i m_j / (m_i + m_j) (for the dashpots)
   //   dt     time step; s[3] tangential spring displacement (global frame, history)
   //   update 0: s is the spring already updated this step (single()): used as is, not modified
+  //   want_energy 0: r.energy and r.ft are not computed (saves a sqrt in the force loop)
   // Normal: Fn = kn delta - cn vn, cn = 2 zn sqrt(meff kn); tangential: s is rotated
   // into the current tangent plane (magnitude kept), incremented by vt dt, then
   // Ft = -kt s - ct vt, ct = 2 zt sqrt(meff kt), capped at mu |Fn| with s rescaled so that
   // -kt s - ct vt equals the capped force (the stored spring then holds the slip state).
   inline void linear_contact(const double n[3], double delta, const double vrel[3], double meff,
                              double dt, const ContactCoeffs &c, double s[3], int update,
-                             ContactResult &r)
+                             int want_energy, ContactResult &r)
   {
     const double vn = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2];
     const double vt[3] = {vrel[0] - vn * n[0], vrel[1] - vn * n[1], vrel[2] - vn * n[2]};
@@ -59,7 +60,12 @@ namespace DEMSPH {
         sh[2] -= sn * n[2];
         const double mag1 = sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2];
         if (mag1 > 0.0) {
-          const double scale = std::sqrt(mag0 / mag1);
+          // sqrt(mag0 / mag1) = (1 - q)^(-1/2), q = sn^2 / mag0; the contact plane turns by a
+          // tiny angle per step, so a 4-term series (error < q^5 < 1e-20) avoids the sqrt
+          const double q = sn * sn / mag0;
+          const double scale = (q < 1.0e-4)
+              ? 1.0 + q * (0.5 + q * (0.375 + q * (0.3125 + q * 0.2734375)))
+              : std::sqrt(mag0 / mag1);
           sh[0] *= scale;
           sh[1] *= scale;
           sh[2] *= scale;
@@ -72,22 +78,24 @@ namespace DEMSPH {
 
     double ft[3] = {-c.kt * sh[0] - ct * vt[0], -c.kt * sh[1] - ct * vt[1],
                     -c.kt * sh[2] - ct * vt[2]};
-    double ftmag = std::sqrt(ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2]);
+    const double ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
     const double fcrit = c.mu * std::fabs(fn);
     r.slip = 0;
-    if (ftmag > fcrit) {
+    r.ft = 0.0;
+    if (ft2 > fcrit * fcrit) {
       r.slip = 1;
-      const double scale = (ftmag > 0.0) ? fcrit / ftmag : 0.0;
+      const double scale = fcrit / std::sqrt(ft2);
       ft[0] *= scale;
       ft[1] *= scale;
       ft[2] *= scale;
-      ftmag = fcrit;
+      r.ft = fcrit;
       if (c.kt > 0.0) {
         sh[0] = -(ft[0] + ct * vt[0]) / c.kt;
         sh[1] = -(ft[1] + ct * vt[1]) / c.kt;
         sh[2] = -(ft[2] + ct * vt[2]) / c.kt;
       }
-    }
+    } else if (want_energy)
+      r.ft = std::sqrt(ft2);
     if (update) {
       s[0] = sh[0];
       s[1] = sh[1];
@@ -97,9 +105,9 @@ namespace DEMSPH {
     r.f[1] = fn * n[1] + ft[1];
     r.f[2] = fn * n[2] + ft[2];
     r.fn = fn;
-    r.ft = ftmag;
-    r.energy = 0.5 * c.kn * delta * delta +
-        0.5 * c.kt * (sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2]);
+    r.energy = want_energy
+        ? 0.5 * c.kn * delta * delta + 0.5 * c.kt * (sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2])
+        : 0.0;
   }
 
   // coefficients of an unlike pair from the per-type ones: each type's stiffness k_I is the
@@ -125,9 +133,8 @@ namespace DEMSPH {
   // Cundall local non-viscous damping of one component: F - alpha |F| sign(v)
   inline double local_damping(double f, double v, double alpha)
   {
-    if (v > 0.0) return f - alpha * std::fabs(f);
-    if (v < 0.0) return f + alpha * std::fabs(f);
-    return f;
+    const double sgn = (double) (v > 0.0) - (double) (v < 0.0);    // branch-free sign(v)
+    return f - alpha * std::fabs(f) * sgn;
   }
 
 }    // namespace DEMSPH

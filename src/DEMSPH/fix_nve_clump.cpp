@@ -21,6 +21,7 @@
 #include "demsph_contact.h"
 #include "error.h"
 #include "force.h"
+#include "memory.h"
 #include "domain.h"
 #include "update.h"
 
@@ -38,6 +39,8 @@ FixNVEClump::FixNVEClump(LAMMPS *lmp, int narg, char **arg) :
   alpha = 0.0;
   clump_name = utils::strdup("clump");
   clump_index = -1;
+  jcache = nullptr;
+  maxcache = 0;
   time_integrate = 1;
   dynamic_group_allow = 1;
   vector_flag = 1;
@@ -69,13 +72,51 @@ FixNVEClump::FixNVEClump(LAMMPS *lmp, int narg, char **arg) :
 FixNVEClump::~FixNVEClump()
 {
   delete[] clump_name;
+  memory->destroy(jcache);
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixNVEClump::setmask()
 {
-  return INITIAL_INTEGRATE | FINAL_INTEGRATE;
+  return INITIAL_INTEGRATE | FINAL_INTEGRATE | POST_NEIGHBOR;
+}
+
+/* ----------------------------------------------------------------------
+   per-atom inertia cache {Ia/m, Ip/m, m/Ia, m/Ip}: the geometry of an atom only changes
+   between runs (set_clump) and its index only at re-neighboring (exchange, sort), so the
+   cache is refreshed at setup and after every neighbor list build
+------------------------------------------------------------------------- */
+
+void FixNVEClump::refresh_cache()
+{
+  if (atom->nmax > maxcache) {
+    maxcache = atom->nmax;
+    memory->destroy(jcache);
+    memory->create(jcache, maxcache, 4, "nve/clump:jcache");
+  }
+  double **cl = atom->darray[clump_index];
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double ja, jp;
+    DEMSPH::clump_inertia_per_mass(radius[i] - cl[i][3], cl[i][3], ja, jp);
+    jcache[i][0] = ja;
+    jcache[i][1] = jp;
+    jcache[i][2] = 1.0 / ja;
+    jcache[i][3] = 1.0 / jp;
+  }
+}
+
+void FixNVEClump::setup_post_neighbor()
+{
+  refresh_cache();
+}
+
+void FixNVEClump::post_neighbor()
+{
+  refresh_cache();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -141,14 +182,28 @@ static inline void omega_of(const double *L, const double *e, double ia, double 
   w[2] = L[2] / ip + c * e[2];
 }
 
-// half-kick of the rotation by the torque t: a single sphere (a = 0) updates w directly and
-// returns false; a clump gets L = I(e) w + dtf t and returns true (caller then sets w)
-static inline bool spin_kick(double m, double radius, double a, const double *e, double *w,
+// the same with the inverse inertias per unit mass of the cache (no division)
+static inline void omega_of_cached(const double *L, const double *e, double m, const double *j,
+                                   double *w)
+{
+  const double minv = 1.0 / m;
+  const double iai = j[2] * minv, ipi = j[3] * minv;
+  const double c = (iai - ipi) * (L[0] * e[0] + L[1] * e[1] + L[2] * e[2]);
+  w[0] = L[0] * ipi + c * e[0];
+  w[1] = L[1] * ipi + c * e[1];
+  w[2] = L[2] * ipi + c * e[2];
+}
+
+// half-kick of the rotation by the torque t, with j = {Ia/m, Ip/m, m/Ia, m/Ip} of the atom:
+// a single sphere (a = 0) updates w directly and returns false; a clump gets
+// L = I(e) w + dtf t and returns true (the caller then sets w = I(e)^-1 L)
+static inline bool spin_kick(double m, double a, const double *j, const double *e, double *w,
                              const double *t, double dtf, double &ia, double &ip, double *L)
 {
-  inertia_of(m, radius, a, ia, ip);
+  ia = m * j[0];
+  ip = m * j[1];
   if (a <= 0.0) {
-    const double dtirot = dtf / ia;
+    const double dtirot = dtf * j[2] / m;
     w[0] += dtirot * t[0];
     w[1] += dtirot * t[1];
     w[2] += dtirot * t[2];
@@ -170,7 +225,6 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
   double **f = atom->f;
   double **omega = atom->omega;
   double **torque = atom->torque;
-  double *radius = atom->radius;
   double *rmass = atom->rmass;
   int *mask = atom->mask;
   double **cl = atom->darray[clump_index];
@@ -188,14 +242,24 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
     x[i][2] += dtv * v[i][2];
 
     double *e = cl[i];
+    const double *j = jcache[i];
     double ia, ip, L[3];
-    if (!spin_kick(rmass[i], radius[i], e[3], e, omega[i], torque[i], dtf, ia, ip, L)) continue;
+    if (!spin_kick(rmass[i], e[3], j, e, omega[i], torque[i], dtf, ia, ip, L)) continue;
     const double lmag = sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
     if (lmag > 0.0) {
       // Rodrigues rotation of e about k = L/|L| by theta = |L| dt / Ip
-      const double k[3] = {L[0] / lmag, L[1] / lmag, L[2] / lmag};
-      const double theta = lmag * dtv / ip;
-      const double ct = cos(theta), st = sin(theta);
+      const double il = 1.0 / lmag;
+      const double k[3] = {L[0] * il, L[1] * il, L[2] * il};
+      const double theta = lmag * dtv * j[3] / rmass[i];
+      double ct, st;
+      if (theta < 1.0e-3) {    // Taylor series, truncation < theta^6/720 < 2e-21
+        const double t2 = theta * theta;
+        st = theta * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0)));
+        ct = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0));
+      } else {
+        ct = cos(theta);
+        st = sin(theta);
+      }
       const double ke = k[0] * e[0] + k[1] * e[1] + k[2] * e[2];
       const double kxe[3] = {k[1] * e[2] - k[2] * e[1], k[2] * e[0] - k[0] * e[2],
                              k[0] * e[1] - k[1] * e[0]};
@@ -206,7 +270,7 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
       e[1] = en[1] * inv;
       e[2] = en[2] * inv;
     }
-    omega_of(L, e, ia, ip, omega[i]);
+    omega_of_cached(L, e, rmass[i], j, omega[i]);
   }
 }
 
@@ -218,7 +282,6 @@ void FixNVEClump::final_integrate()
   double **f = atom->f;
   double **omega = atom->omega;
   double **torque = atom->torque;
-  double *radius = atom->radius;
   double *rmass = atom->rmass;
   int *mask = atom->mask;
   double **cl = atom->darray[clump_index];
@@ -239,8 +302,8 @@ void FixNVEClump::final_integrate()
     v[i][2] += dtfm * f[i][2];
 
     double ia, ip, L[3];
-    if (spin_kick(rmass[i], radius[i], cl[i][3], cl[i], omega[i], torque[i], dtf, ia, ip, L))
-      omega_of(L, cl[i], ia, ip, omega[i]);
+    if (spin_kick(rmass[i], cl[i][3], jcache[i], cl[i], omega[i], torque[i], dtf, ia, ip, L))
+      omega_of_cached(L, cl[i], rmass[i], jcache[i], omega[i]);
   }
 }
 

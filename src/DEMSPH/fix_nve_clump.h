@@ -26,6 +26,8 @@ class FixNVEClump : public Fix {
   void init() override;
   void initial_integrate(int) override;
   void final_integrate() override;
+  void setup_post_neighbor() override;
+  void post_neighbor() override;
   void reset_dt() override;
   double compute_vector(int) override;
 
@@ -34,6 +36,9 @@ class FixNVEClump : public Fix {
   double alpha;         // Cundall local damping coefficient (0 = off)
   char *clump_name;
   int clump_index;
+  double **jcache;    // per atom: Ia/m, Ip/m, m/Ia, m/Ip
+  int maxcache;
+  void refresh_cache();
 };
 
 }    // namespace LAMMPS_NS

@@ -68,6 +68,8 @@ PairGranularClump::PairGranularClump(LAMMPS *lmp) : Pair(lmp)
   clump_name = utils::strdup("clump");
   clump_index = -1;
   clump = nullptr;
+  sph = nullptr;
+  maxsph = 0;
   coeffs = nullptr;
   onerad_dynamic = onerad_frozen = maxrad_dynamic = maxrad_frozen = nullptr;
   freeze_group_bit = 0;
@@ -86,6 +88,7 @@ PairGranularClump::~PairGranularClump()
   delete[] svector;
   delete[] pvector;
   delete[] clump_name;
+  memory->destroy(sph);
   if (modify->nfix) {
     if (!fix_history)
       modify->delete_fix("NEIGH_HISTORY_CLUMP_DUMMY");
@@ -104,58 +107,69 @@ PairGranularClump::~PairGranularClump()
 }
 
 /* ----------------------------------------------------------------------
-   all sphere-sphere contacts between bodies i and j
-   returns number of touching sub-contacts; fi = force on i, ti/tj torques on i/j
+   sphere data of body i: centres of its spheres (+a e, -a e), sphere radius, count
 ------------------------------------------------------------------------- */
 
-int PairGranularClump::contact_pair(int i, int j, double *hist, int hist_update, double *fi,
-                                    double *ti, double *tj, double &energy, int &nsub)
+void PairGranularClump::sphere_data(int i, double *s) const
+{
+  const double *xi = atom->x[i];
+  const double a = clump ? clump[i][3] : 0.0;
+  if (a > 0.0) {
+    const double *e = clump[i];
+    for (int d = 0; d < 3; d++) {
+      s[d] = xi[d] + a * e[d];
+      s[3 + d] = xi[d] - a * e[d];
+    }
+    s[7] = 2.0;
+  } else {
+    for (int d = 0; d < 3; d++) s[d] = s[3 + d] = xi[d];
+    s[7] = 1.0;
+  }
+  s[6] = atom->radius[i] - a;
+}
+
+/* ----------------------------------------------------------------------
+   all sphere-sphere contacts between bodies i and j (sphere data si, sj)
+   returns the number of touching sub-contacts; fi = force on i, ti/tj torques on i/j
+------------------------------------------------------------------------- */
+
+inline int PairGranularClump::contact_pair(int i, int j, const double *si, const double *sj,
+                                           double *hist, int hist_update, int want_energy,
+                                           double *fi, double *ti, double *tj, double &energy)
 {
   double **x = atom->x;
   double **v = atom->v;
   double **omega = atom->omega;
-  double *radius = atom->radius;
-  double *rmass = atom->rmass;
-  int *mask = atom->mask;
   const ContactCoeffs &c = coeffs[atom->type[i]][atom->type[j]];
+  const int ni = (si[7] > 1.5) ? 2 : 1, nj = (sj[7] > 1.5) ? 2 : 1;
+  const double radsum = si[6] + sj[6];
+  const double radsq = radsum * radsum;
 
-  const double ai = clump ? clump[i][3] : 0.0;
-  const double aj = clump ? clump[j][3] : 0.0;
-  const double Ri = radius[i] - ai, Rj = radius[j] - aj;
-  const int ni = (ai > 0.0) ? 2 : 1, nj = (aj > 0.0) ? 2 : 1;
-  const double radsum = Ri + Rj;
-
-  double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
-  if (mask[i] & freeze_group_bit) meff = rmass[j];
-  if (mask[j] & freeze_group_bit) meff = rmass[i];
+  double meff = 0.0;    // only the dashpots need it
+  if (c.zn > 0.0 || c.zt > 0.0) {
+    const double *rmass = atom->rmass;
+    const int *mask = atom->mask;
+    meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+    if (mask[i] & freeze_group_bit) meff = rmass[j];
+    if (mask[j] & freeze_group_bit) meff = rmass[i];
+  }
 
   fi[0] = fi[1] = fi[2] = 0.0;
   ti[0] = ti[1] = ti[2] = 0.0;
   tj[0] = tj[1] = tj[2] = 0.0;
   energy = 0.0;
-  nsub = 0;
+  int nsub = 0;
+  const double *xi = x[i], *xj = x[j], *wi = omega[i], *wj = omega[j];
 
   DEMSPH::ContactResult res;
   for (int sa = 0; sa < ni; sa++) {
-    double pa[3] = {x[i][0], x[i][1], x[i][2]};
-    if (ni == 2) {
-      const double s = (sa == 0) ? ai : -ai;
-      pa[0] += s * clump[i][0];
-      pa[1] += s * clump[i][1];
-      pa[2] += s * clump[i][2];
-    }
+    const double *pa = si + 3 * sa;
     for (int sb = 0; sb < nj; sb++) {
-      double pb[3] = {x[j][0], x[j][1], x[j][2]};
-      if (nj == 2) {
-        const double s = (sb == 0) ? aj : -aj;
-        pb[0] += s * clump[j][0];
-        pb[1] += s * clump[j][1];
-        pb[2] += s * clump[j][2];
-      }
+      const double *pb = sj + 3 * sb;
       double *h = hist + NHIST * (2 * sa + sb);
       const double d[3] = {pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]};
       const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      if (rsq >= radsum * radsum || rsq == 0.0) {
+      if (rsq >= radsq || rsq == 0.0) {
         if (hist_update) h[0] = h[1] = h[2] = 0.0;
         continue;
       }
@@ -163,18 +177,17 @@ int PairGranularClump::contact_pair(int i, int j, double *hist, int hist_update,
       const double rinv = 1.0 / r;
       const double n[3] = {d[0] * rinv, d[1] * rinv, d[2] * rinv};
       const double delta = radsum - r;
-      // contact point: middle of the overlap
-      const double li = Ri - 0.5 * delta;
+      // contact point: middle of the overlap; lever arms from the body centres
+      const double li = si[6] - 0.5 * delta;
       const double cpt[3] = {pa[0] - li * n[0], pa[1] - li * n[1], pa[2] - li * n[2]};
-      const double ri[3] = {cpt[0] - x[i][0], cpt[1] - x[i][1], cpt[2] - x[i][2]};
-      const double rj[3] = {cpt[0] - x[j][0], cpt[1] - x[j][1], cpt[2] - x[j][2]};
-      const double *wi = omega[i], *wj = omega[j];
+      const double ri[3] = {cpt[0] - xi[0], cpt[1] - xi[1], cpt[2] - xi[2]};
+      const double rj[3] = {cpt[0] - xj[0], cpt[1] - xj[1], cpt[2] - xj[2]};
       const double vrel[3] = {
           v[i][0] + wi[1] * ri[2] - wi[2] * ri[1] - v[j][0] - (wj[1] * rj[2] - wj[2] * rj[1]),
           v[i][1] + wi[2] * ri[0] - wi[0] * ri[2] - v[j][1] - (wj[2] * rj[0] - wj[0] * rj[2]),
           v[i][2] + wi[0] * ri[1] - wi[1] * ri[0] - v[j][2] - (wj[0] * rj[1] - wj[1] * rj[0])};
 
-      DEMSPH::linear_contact(n, delta, vrel, meff, dt, c, h, hist_update, res);
+      DEMSPH::linear_contact(n, delta, vrel, meff, dt, c, h, hist_update, want_energy, res);
 
       const double *F = res.f;
       fi[0] += F[0];
@@ -202,6 +215,15 @@ void PairGranularClump::compute(int eflag, int vflag)
   clump = (clump_index >= 0) ? atom->darray[clump_index] : nullptr;
   if (clump) comm->forward_comm(this);    // current axes of ghost clumps
 
+  // sphere centres and radii of all local and ghost bodies, once per step
+  const int nall = atom->nlocal + atom->nghost;
+  if (nall > maxsph) {
+    maxsph = atom->nmax;
+    memory->destroy(sph);
+    memory->create(sph, maxsph, 8, "pair:sph");
+  }
+  for (int i = 0; i < nall; i++) sphere_data(i, sph[i]);
+
   double **x = atom->x;
   double **f = atom->f;
   double **torque = atom->torque;
@@ -221,7 +243,6 @@ void PairGranularClump::compute(int eflag, int vflag)
   const int hist_update = update->setupflag ? 0 : 1;
   double nsub_total = 0.0, npair_total = 0.0;
   double fi[3], ti[3], tj[3], energy;
-  int nsub;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -229,15 +250,16 @@ void PairGranularClump::compute(int eflag, int vflag)
     double *allhistory = firsthistory[i];
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2], radi = radius[i];
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       double *hist = &allhistory[HISTSIZE * jj];
-      const double dx = x[i][0] - x[j][0];
-      const double dy = x[i][1] - x[j][1];
-      const double dz = x[i][2] - x[j][2];
+      const double dx = xi - x[j][0];
+      const double dy = yi - x[j][1];
+      const double dz = zi - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double radsum = radius[i] + radius[j];
+      const double radsum = radi + radius[j];
       if (rsq >= radsum * radsum) {
         if (touch[jj] && hist_update) {
           touch[jj] = 0;
@@ -245,7 +267,8 @@ void PairGranularClump::compute(int eflag, int vflag)
         }
         continue;
       }
-      contact_pair(i, j, hist, hist_update, fi, ti, tj, energy, nsub);
+      const int nsub = contact_pair(i, j, sph[i], sph[j], hist, hist_update, eflag, fi, ti, tj,
+                                    energy);
       touch[jj] = (nsub > 0) ? 1 : 0;
       if (!nsub) continue;
 
@@ -639,9 +662,10 @@ double PairGranularClump::single(int i, int j, int /*itype*/, int /*jtype*/, dou
       break;
     }
   clump = (clump_index >= 0) ? atom->darray[clump_index] : nullptr;
-  double fi[3], ti[3], tj[3], energy;
-  int nsub;
-  contact_pair(i, j, hist, 0, fi, ti, tj, energy, nsub);
+  double si[8], sj[8], fi[3], ti[3], tj[3], energy;
+  sphere_data(i, si);
+  sphere_data(j, sj);
+  const int nsub = contact_pair(i, j, si, sj, hist, 0, 1, fi, ti, tj, energy);
   double **x = atom->x;
   const double d[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
   if (rsq > 0.0) fforce = (fi[0] * d[0] + fi[1] * d[1] + fi[2] * d[2]) / rsq;
@@ -693,5 +717,5 @@ void PairGranularClump::unpack_forward_comm(int n, int first, double *buf)
 
 double PairGranularClump::memory_usage()
 {
-  return Pair::memory_usage();
+  return Pair::memory_usage() + (double) maxsph * 8 * sizeof(double);
 }

@@ -63,8 +63,12 @@ class PairGranularClump : public Pair {
   void allocate();
   void check_clump_data();
   void check_timestep();
-  int contact_pair(int i, int j, double *hist, int hist_update, double *fi, double *ti,
-                   double *tj, double &energy, int &nsub);
+  double **sph;    // per local+ghost body: sphere centres (2 x 3), sphere radius, count
+  int maxsph;
+  void sphere_data(int i, double *s) const;
+  int contact_pair(int i, int j, const double *si, const double *sj, double *hist,
+                   int hist_update, int want_energy, double *fi, double *ti, double *tj,
+                   double &energy);
 };
 
 }    // namespace LAMMPS_NS

@@ -74,23 +74,23 @@ int main()
   double s[3] = {0, 0, 0};
   ContactResult r;
   const double v0[3] = {0, 0, 0};
-  linear_contact(n, 1e-4, v0, 1e-4, 1e-6, c, s, 1, r);
+  linear_contact(n, 1e-4, v0, 1e-4, 1e-6, c, s, 1, 1, r);
   check_close("normal force kn delta", r.f[0], 500.0, 1e-14);
   check_close("energy 1/2 kn d^2", r.energy, 0.5 * 5e6 * 1e-8, 1e-14);
   // tangential increment: s += vt dt, Ft = -kt s
   const double vt[3] = {0.0, 0.3, 0.0};
-  linear_contact(n, 1e-4, vt, 1e-4, 1e-6, c, s, 1, r);
+  linear_contact(n, 1e-4, vt, 1e-4, 1e-6, c, s, 1, 1, r);
   check_close("spring increment", s[1], 0.3e-6, 1e-14);
   check_close("tangential force -kt s", r.f[1], -4e6 * 0.3e-6, 1e-14);
   // update = 0 leaves the spring untouched and reproduces the force
   double s_before = s[1];
   ContactResult r2;
-  linear_contact(n, 1e-4, vt, 1e-4, 1e-6, c, s, 0, r2);
+  linear_contact(n, 1e-4, vt, 1e-4, 1e-6, c, s, 0, 1, r2);
   check_close("single(): spring unchanged", s[1], s_before, 0.0);
   check_close("single(): same force", r2.f[1], r.f[1], 1e-15);
   // Coulomb cap and rescaled spring: |Ft| = mu Fn, -kt s = Ft
   const double vfast[3] = {0.0, 0.0, 1000.0};
-  linear_contact(n, 1e-4, vfast, 1e-4, 1e-6, c, s, 1, r);
+  linear_contact(n, 1e-4, vfast, 1e-4, 1e-6, c, s, 1, 1, r);
   check_close("Coulomb cap", std::hypot(r.f[1], r.f[2]), 0.5 * 500.0, 1e-13);
   check_close("spring rescaled to the cap", 4e6 * std::hypot(s[1], s[2]), 0.5 * 500.0, 1e-13);
   ++checks;
@@ -98,14 +98,14 @@ int main()
   // spring rotation into a new tangent plane keeps the magnitude
   double s2[3] = {0.0, 1e-6, 0.0};
   const double n2[3] = {std::sqrt(0.5), std::sqrt(0.5), 0.0};
-  linear_contact(n2, 1e-4, v0, 1e-4, 1e-6, c, s2, 1, r);
+  linear_contact(n2, 1e-4, v0, 1e-4, 1e-6, c, s2, 1, 1, r);
   check_close("rotated spring keeps length", std::sqrt(s2[0] * s2[0] + s2[1] * s2[1] + s2[2] * s2[2]), 1e-6, 1e-13);
   check_close("rotated spring is tangent", s2[0] * n2[0] + s2[1] * n2[1] + s2[2] * n2[2], 0.0, 0.0, 1e-20);  // round-off of a 1e-6 vector
   // normal dashpot: Fn = kn d - 2 zeta sqrt(meff kn) vn
   const ContactCoeffs cd = {5e6, 4e6, 0.5, 0.3, 0.0};
   double s3[3] = {0, 0, 0};
   const double vn[3] = {-0.1, 0, 0};
-  linear_contact(n, 1e-4, vn, 2e-4, 1e-6, cd, s3, 1, r);
+  linear_contact(n, 1e-4, vn, 2e-4, 1e-6, cd, s3, 1, 1, r);
   check_close("normal dashpot", r.fn, 500.0 + 2 * 0.3 * std::sqrt(2e-4 * 5e6) * 0.1, 1e-14);
 
   // --- mixing
