@@ -349,6 +349,11 @@ PATHS = {
     "b": ("rigid/small + pair granular", "in.rigid.lmp", {"pair": "granular"}),
     "c": ("rigid/small + gran/hooke/history", "in.rigid.lmp", {"pair": "hooke"}),
     "d": ("DEMSPH as (a) without damping", "in.demsph.lmp", {"damp": 0}),
+    # the built-in paths with Cundall damping keep the bed settled, i.e. the same contacts as (a)
+    "e": ("rigid/small + pair granular + damping/cundall 0.7", "in.rigid.lmp",
+          {"pair": "granular", "damp": 0.7}),
+    "f": ("rigid/small + gran/hooke/history + damping/cundall 0.7", "in.rigid.lmp",
+          {"pair": "hooke", "damp": 0.7}),
 }
 
 
@@ -443,6 +448,10 @@ def report(args):
              "and inertia), `neigh_modify exclude molecule/intra all`, `pair_style granular` "
              "`hooke 5e6 0 tangential linear_history 5e6 0 0.5 damping mass_velocity`, same gravity",
              "- (c) as (b) with `pair_style gran/hooke/history 5e6 5e6 0 0 0.5 0`",
+             "- (d) as (a) without local damping (the undamped physics of (b), (c))",
+             "- (e), (f) as (b), (c) plus `fix damping/cundall 0.7 0.7` on the sphere atoms "
+             "(summed into the bodies by rigid/small): the bed stays settled, with the contacts "
+             "of (a)",
              f"- sphere-sphere contacts in the bed at step 0 (geometric count): "
              f"{meta['contacts_geom']}", ""]
     steps = None
@@ -451,7 +460,7 @@ def report(args):
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     best = {}
     extra_meta = []
-    for key in ("a", "b", "c", "d"):
+    for key in ("a", "b", "c", "d", "e", "f"):
         for np_ in (1, 2):
             runs = tim.get(f"{key}.np{np_}") if key else None
             if not runs:
@@ -459,7 +468,7 @@ def report(args):
             r = min(runs, key=lambda q: q["loop"])
             best[(key, np_)] = r
     for np_ in (1, 2):
-        for key in ("a", "b", "c", "d"):
+        for key in ("a", "b", "c", "d", "e", "f"):
             r = best.get((key, np_))
             if r is None:
                 continue
@@ -509,8 +518,17 @@ def report(args):
     for np_ in (1, 2):
         if ("a", np_) in best and ("b", np_) in best and ("c", np_) in best:
             fast = min(best[("b", np_)]["loop"], best[("c", np_)]["loop"])
-            lines.append(f"- {np_} rank(s): speed-up of (a) over the faster built-in path: "
+            lines.append(f"- {np_} rank(s): speed-up of (a) over the faster undamped built-in "
+                         f"path: {fast / best[('a', np_)]['loop']:.2f}x (target >= 2x)")
+        if ("a", np_) in best and ("e", np_) in best and ("f", np_) in best:
+            fast = min(best[("e", np_)]["loop"], best[("f", np_)]["loop"])
+            lines.append(f"- {np_} rank(s): same physics (damped, same contacts): speed-up of (a) "
+                         f"over the faster damped built-in path: "
                          f"{fast / best[('a', np_)]['loop']:.2f}x (target >= 2x)")
+        if ("d", np_) in best and ("b", np_) in best and ("c", np_) in best:
+            fast = min(best[("b", np_)]["loop"], best[("c", np_)]["loop"])
+            lines.append(f"- {np_} rank(s): same physics (undamped): speed-up of (d) over the "
+                         f"faster undamped built-in path: {fast / best[('d', np_)]['loop']:.2f}x")
     lines.append("")
     if frc:
         lines += ["## Forces (a) vs (b) on the same configuration", "",
@@ -585,7 +603,7 @@ def main():
     ap.add_argument("--compare", action="append", default=[], metavar="TAG=DIR",
                     help="time: also run (a) with DIR/demsphplugin.so (e.g. a prototype), "
                     "interleaved with the others; reported as '(a) TAG'")
-    ap.add_argument("--paths", default="a,b,c,d", help="time: which paths to run (d = (a) "
+    ap.add_argument("--paths", default="a,b,c,d,e,f", help="time: which paths to run (d = (a) "
                     "without local damping, the same undamped physics as (b) and (c))")
     ap.add_argument("--plugin-dir", help="directory of demsphplugin.so to use (default: "
                     "$LAMMPS_PLUGIN_PATH); e.g. a copy, so that a rebuild cannot interfere")
