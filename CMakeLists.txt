@@ -52,6 +52,8 @@ set_target_properties(demsphplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_include_directories(demsphplugin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/DEMSPH
   ${LAMMPS_HEADER_DIR} ${LAMMPS_HEADER_DIR}/GRANULAR)
 target_compile_definitions(demsphplugin PRIVATE LMP_DEMSPH_PLUGIN)
+# sqrt without the errno branch (results are unchanged; LAMMPS never reads errno of math calls)
+target_compile_options(demsphplugin PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
 find_package(MPI REQUIRED COMPONENTS CXX)
 target_link_libraries(demsphplugin PRIVATE MPI::MPI_CXX)

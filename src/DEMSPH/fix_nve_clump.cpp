@@ -83,29 +83,33 @@ int FixNVEClump::setmask()
 }
 
 /* ----------------------------------------------------------------------
-   per-atom inertia cache {Ia/m, Ip/m, m/Ia, m/Ip}: the geometry of an atom only changes
-   between runs (set_clump) and its index only at re-neighboring (exchange, sort), so the
-   cache is refreshed at setup and after every neighbor list build
+   per-atom cache {Ia, Ip, 1/Ia, 1/Ip, 1/m}: mass and geometry of an atom only change
+   between runs (set_clump) and its index only at re-neighboring (exchange, sort, inserted
+   atoms), so the cache is refreshed at setup and after every neighbor list build
 ------------------------------------------------------------------------- */
+
+static inline void inertia_of(double m, double radius, double a, double &ia, double &ip);
 
 void FixNVEClump::refresh_cache()
 {
   if (atom->nmax > maxcache) {
     maxcache = atom->nmax;
     memory->destroy(jcache);
-    memory->create(jcache, maxcache, 4, "nve/clump:jcache");
+    memory->create(jcache, maxcache, 5, "nve/clump:jcache");
   }
   double **cl = atom->darray[clump_index];
   double *radius = atom->radius;
+  double *rmass = atom->rmass;
   int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    double ja, jp;
-    DEMSPH::clump_inertia_per_mass(radius[i] - cl[i][3], cl[i][3], ja, jp);
-    jcache[i][0] = ja;
-    jcache[i][1] = jp;
-    jcache[i][2] = 1.0 / ja;
-    jcache[i][3] = 1.0 / jp;
+    double ia, ip;
+    inertia_of(rmass[i], radius[i], cl[i][3], ia, ip);
+    jcache[i][0] = ia;
+    jcache[i][1] = ip;
+    jcache[i][2] = 1.0 / ia;
+    jcache[i][3] = 1.0 / ip;
+    jcache[i][4] = 1.0 / rmass[i];
   }
 }
 
@@ -182,28 +186,25 @@ static inline void omega_of(const double *L, const double *e, double ia, double 
   w[2] = L[2] / ip + c * e[2];
 }
 
-// the same with the inverse inertias per unit mass of the cache (no division)
-static inline void omega_of_cached(const double *L, const double *e, double m, const double *j,
-                                   double *w)
+// the same with the inverse inertias of the cache (no division)
+static inline void omega_of_cached(const double *L, const double *e, const double *j, double *w)
 {
-  const double minv = 1.0 / m;
-  const double iai = j[2] * minv, ipi = j[3] * minv;
+  const double iai = j[2], ipi = j[3];
   const double c = (iai - ipi) * (L[0] * e[0] + L[1] * e[1] + L[2] * e[2]);
   w[0] = L[0] * ipi + c * e[0];
   w[1] = L[1] * ipi + c * e[1];
   w[2] = L[2] * ipi + c * e[2];
 }
 
-// half-kick of the rotation by the torque t, with j = {Ia/m, Ip/m, m/Ia, m/Ip} of the atom:
+// half-kick of the rotation by the torque t, with j = {Ia, Ip, 1/Ia, 1/Ip, 1/m} of the atom:
 // a single sphere (a = 0) updates w directly and returns false; a clump gets
 // L = I(e) w + dtf t and returns true (the caller then sets w = I(e)^-1 L)
-static inline bool spin_kick(double m, double a, const double *j, const double *e, double *w,
-                             const double *t, double dtf, double &ia, double &ip, double *L)
+static inline bool spin_kick(double a, const double *j, const double *e, double *w,
+                             const double *t, double dtf, double *L)
 {
-  ia = m * j[0];
-  ip = m * j[1];
+  const double ia = j[0], ip = j[1];
   if (a <= 0.0) {
-    const double dtirot = dtf * j[2] / m;
+    const double dtirot = dtf * j[2];
     w[0] += dtirot * t[0];
     w[1] += dtirot * t[1];
     w[2] += dtirot * t[2];
@@ -230,10 +231,15 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
   double **cl = atom->darray[clump_index];
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+  // local copies: the compiler cannot keep members in registers across stores to doubles
+  const double dtf = this->dtf, dtv = this->dtv;
+  double **jcache = this->jcache;
+  const int groupbit = this->groupbit;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / rmass[i];
+    const double *j = jcache[i];
+    const double dtfm = dtf * j[4];
     v[i][0] += dtfm * f[i][0];
     v[i][1] += dtfm * f[i][1];
     v[i][2] += dtfm * f[i][2];
@@ -242,15 +248,14 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
     x[i][2] += dtv * v[i][2];
 
     double *e = cl[i];
-    const double *j = jcache[i];
-    double ia, ip, L[3];
-    if (!spin_kick(rmass[i], e[3], j, e, omega[i], torque[i], dtf, ia, ip, L)) continue;
+    double L[3];
+    if (!spin_kick(e[3], j, e, omega[i], torque[i], dtf, L)) continue;
     const double lmag = sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
     if (lmag > 0.0) {
       // Rodrigues rotation of e about k = L/|L| by theta = |L| dt / Ip
       const double il = 1.0 / lmag;
       const double k[3] = {L[0] * il, L[1] * il, L[2] * il};
-      const double theta = lmag * dtv * j[3] / rmass[i];
+      const double theta = lmag * dtv * j[3];
       double ct, st;
       if (theta < 1.0e-3) {    // Taylor series, truncation < theta^6/720 < 2e-21
         const double t2 = theta * theta;
@@ -270,7 +275,7 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
       e[1] = en[1] * inv;
       e[2] = en[2] * inv;
     }
-    omega_of_cached(L, e, rmass[i], j, omega[i]);
+    omega_of_cached(L, e, j, omega[i]);
   }
 }
 
@@ -287,6 +292,9 @@ void FixNVEClump::final_integrate()
   double **cl = atom->darray[clump_index];
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+  const double dtf = this->dtf, alpha = this->alpha;
+  double **jcache = this->jcache;
+  const int groupbit = this->groupbit;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -296,14 +304,15 @@ void FixNVEClump::final_integrate()
         torque[i][d] = DEMSPH::local_damping(torque[i][d], omega[i][d], alpha);
       }
     }
-    const double dtfm = dtf / rmass[i];
+    const double *j = jcache[i];
+    const double dtfm = dtf * j[4];
     v[i][0] += dtfm * f[i][0];
     v[i][1] += dtfm * f[i][1];
     v[i][2] += dtfm * f[i][2];
 
-    double ia, ip, L[3];
-    if (spin_kick(rmass[i], cl[i][3], jcache[i], cl[i], omega[i], torque[i], dtf, ia, ip, L))
-      omega_of_cached(L, cl[i], rmass[i], jcache[i], omega[i]);
+    double L[3];
+    if (spin_kick(cl[i][3], j, cl[i], omega[i], torque[i], dtf, L))
+      omega_of_cached(L, cl[i], j, omega[i]);
   }
 }
 

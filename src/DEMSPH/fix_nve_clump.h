@@ -36,7 +36,7 @@ class FixNVEClump : public Fix {
   double alpha;         // Cundall local damping coefficient (0 = off)
   char *clump_name;
   int clump_index;
-  double **jcache;    // per atom: Ia/m, Ip/m, m/Ia, m/Ip
+  double **jcache;    // per atom: Ia, Ip, 1/Ia, 1/Ip, 1/m
   int maxcache;
   void refresh_cache();
 };

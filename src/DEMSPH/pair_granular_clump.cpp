@@ -133,14 +133,15 @@ void PairGranularClump::sphere_data(int i, double *s) const
    returns the number of touching sub-contacts; fi = force on i, ti/tj torques on i/j
 ------------------------------------------------------------------------- */
 
-inline int PairGranularClump::contact_pair(int i, int j, const double *si, const double *sj,
+__attribute__((always_inline)) inline int PairGranularClump::contact_pair(int i, int j, const double *si, const double *sj,
                                            double *hist, int hist_update, int want_energy,
                                            double *fi, double *ti, double *tj, double &energy)
 {
   double **x = atom->x;
   double **v = atom->v;
   double **omega = atom->omega;
-  const ContactCoeffs &c = coeffs[atom->type[i]][atom->type[j]];
+  const ContactCoeffs c = coeffs[atom->type[i]][atom->type[j]];    // copy: stays in registers
+  const double dt = this->dt;
   const int ni = (si[7] > 1.5) ? 2 : 1, nj = (sj[7] > 1.5) ? 2 : 1;
   const double radsum = si[6] + sj[6];
   const double radsq = radsum * radsum;
@@ -181,7 +182,7 @@ inline int PairGranularClump::contact_pair(int i, int j, const double *si, const
       const double li = si[6] - 0.5 * delta;
       const double cpt[3] = {pa[0] - li * n[0], pa[1] - li * n[1], pa[2] - li * n[2]};
       const double ri[3] = {cpt[0] - xi[0], cpt[1] - xi[1], cpt[2] - xi[2]};
-      const double rj[3] = {cpt[0] - xj[0], cpt[1] - xj[1], cpt[2] - xj[2]};
+      const double rj[3] = {cpt[0] - xj[0], cpt[1] - xj[1], cpt[2] - xj[2]};  // for w_j x r_j
       const double vrel[3] = {
           v[i][0] + wi[1] * ri[2] - wi[2] * ri[1] - v[j][0] - (wj[1] * rj[2] - wj[2] * rj[1]),
           v[i][1] + wi[2] * ri[0] - wi[0] * ri[2] - v[j][1] - (wj[2] * rj[0] - wj[0] * rj[2]),
@@ -196,12 +197,16 @@ inline int PairGranularClump::contact_pair(int i, int j, const double *si, const
       ti[0] += ri[1] * F[2] - ri[2] * F[1];
       ti[1] += ri[2] * F[0] - ri[0] * F[2];
       ti[2] += ri[0] * F[1] - ri[1] * F[0];
-      tj[0] -= rj[1] * F[2] - rj[2] * F[1];
-      tj[1] -= rj[2] * F[0] - rj[0] * F[2];
-      tj[2] -= rj[0] * F[1] - rj[1] * F[0];
       energy += res.energy;
       nsub++;
     }
+  }
+  // torque on j: -sum (c - x_j) x F = -t_i - (x_i - x_j) x f_i  (c - x_j = c - x_i + x_i - x_j)
+  if (nsub) {
+    const double dx[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+    tj[0] = -ti[0] - (dx[1] * fi[2] - dx[2] * fi[1]);
+    tj[1] = -ti[1] - (dx[2] * fi[0] - dx[0] * fi[2]);
+    tj[2] = -ti[2] - (dx[0] * fi[1] - dx[1] * fi[0]);
   }
   return nsub;
 }
