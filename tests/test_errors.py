@@ -113,16 +113,18 @@ def test_bad_input_gives_clear_error(name):
 
 
 def test_time_step_warning(tmp_path):
-    """dtcheck warn (default): dt above 0.35 * 2 sqrt(m_min/k_max) warns and runs.
-    m = 1.63865e-4 kg, k = 5e6 N/m: 2 sqrt(m/k) = 1.14496e-5 s, limit 4.00734e-6 s."""
+    """dtcheck warn (default): dt above 0.5 * 2 / sqrt(2 k_max w_max) warns and runs, with
+    w = (1 + max(r_b^2 / (Ip/m), R^2 / (Ia/m))) / m the contact-point mobility of the clump.
+    Table 3 clump: m = 1.63865e-4 kg, r_b = 2.7 mm, Ip/m = 2.6055e-6 m2 -> w = 3.798/m,
+    k = 5e6 N/m: dt_crit = 4.1543e-6 s, limit 2.07716e-6 s."""
     log = tmp_path / "log.lammps"
     L = new_lammps(str(log))
     try:
-        L.commands_string(base() + CLUMPS + GOOD_PAIR + "fix 1 all nve/clump\ntimestep 4.1e-6\nrun 0\n")
-        L.command("timestep 3.9e-6")
+        L.commands_string(base() + CLUMPS + GOOD_PAIR + "fix 1 all nve/clump\ntimestep 2.1e-6\nrun 0\n")
+        L.command("timestep 2.0e-6")
         L.command("run 0")
     finally:
         L.close()
     text = log.read_text()
     assert text.count("exceeds the stable limit") == 1
-    assert "= 4.00734e-06" in text
+    assert "= 2.07716e-06" in text

@@ -1,4 +1,5 @@
 """Tests of the clump packing generator python/demsph/clumps.py and its data files."""
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -145,11 +146,10 @@ def test_volume_formula():
 # ---------------------------------------------------------------- data file and LAMMPS
 def test_cli(tmp_path):
     out = tmp_path / "data.cli"
-    env_path = str(ROOT / "python")
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "python"))
     p = subprocess.run([sys.executable, "-m", "demsph.clumps", "--n", "50", "--cylinder", "0", "0",
                         "0.02", "0", "0.03", "--diameter", "4.5e-3", "--seed", "4", "--out", str(out)],
-                       capture_output=True, text=True, env={"PYTHONPATH": env_path, "PATH": ""},
-                       cwd=tmp_path)
+                       capture_output=True, text=True, env=env, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert "placed 50 of 50" in p.stdout
     text = out.read_text()
@@ -157,7 +157,7 @@ def test_cli(tmp_path):
     p = subprocess.run([sys.executable, "-m", "demsph.clumps", "--n", "5000", "--box", "0", "0.02",
                         "0", "0.02", "0", "0.02", "--diameter", "4.5e-3", "--max-tries", "50",
                         "--out", str(tmp_path / "fail")],
-                       capture_output=True, text=True, env={"PYTHONPATH": env_path, "PATH": ""})
+                       capture_output=True, text=True, env=env)
     assert p.returncode == 1 and "placed" in p.stderr and "of 5000" in p.stderr
     assert not (tmp_path / "fail").exists()
 

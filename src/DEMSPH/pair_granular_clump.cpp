@@ -13,6 +13,7 @@
 #include "atom.h"
 #include "citeme.h"
 #include "comm.h"
+#include "demsph_clump.h"
 #include "demsph_material.h"
 #include "domain.h"
 #include "error.h"
@@ -42,7 +43,6 @@ static const char cite_demsph[] =
     " doi = {10.22060/ceej.2023.21590.7772}\n"
     "}\n\n";
 
-static constexpr double BIG = 1.0e300;
 static constexpr int HISTSIZE = PairGranularClump::MAXSUB * PairGranularClump::NHIST;
 
 /* ---------------------------------------------------------------------- */
@@ -64,7 +64,7 @@ PairGranularClump::PairGranularClump(LAMMPS *lmp) : Pair(lmp)
 
   dt = update->dt;
   dtcheck = 1;
-  dtsafety = 0.35;
+  dtsafety = 0.5;
   clump_name = utils::strdup("clump");
   clump_index = -1;
   clump = nullptr;
@@ -547,26 +547,45 @@ double PairGranularClump::init_one(int i, int j)
 }
 
 /* ----------------------------------------------------------------------
-   stable time step guard: dt <= dtsafety * 2 sqrt(m_min / k_max)
+   stable time step guard.  A contact point of body i at lever arm r moves under a contact
+   force F with acceleration F w_i, w_i = 1/m_i + r^2/I_i (translation plus rotation):
+   we take the larger of (bounding radius)^2 / I_perp and (sphere radius)^2 / I_axis, which
+   gives 3.5/m for a sphere and 3.8/m for the 80 % clump.  One contact of stiffness k between bodies i and j is then an
+   oscillator of frequency sqrt(k (w_i + w_j)), and velocity Verlet is stable for
+   dt < dt_crit = 2 / sqrt(k_max (w_i + w_j)); we bound w_i + w_j by 2 w_max.
+   A body with z contacts lowers the limit by up to sqrt(z): hence dtsafety (default 0.5).
 ------------------------------------------------------------------------- */
 
 void PairGranularClump::check_timestep()
 {
   if (!dtcheck) return;
-  double mmin = BIG;
-  for (int i = 0; i < atom->nlocal; i++)
-    if (!(atom->mask[i] & freeze_group_bit) && atom->rmass[i] > 0.0) mmin = MIN(mmin, atom->rmass[i]);
-  double allmin;
-  MPI_Allreduce(&mmin, &allmin, 1, MPI_DOUBLE, MPI_MIN, world);
+  double wmax = 0.0;
+  int flag, cols;
+  const int idx = atom->find_custom(clump_name, flag, cols);
+  double **cl = (idx >= 0 && flag == 1 && cols == 4) ? atom->darray[idx] : nullptr;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if ((atom->mask[i] & freeze_group_bit) || atom->rmass[i] <= 0.0) continue;
+    const double m = atom->rmass[i], r = atom->radius[i];
+    const double a = cl ? cl[i][3] : 0.0;
+    double ja, jp;
+    DEMSPH::clump_inertia_per_mass(r - a, a, ja, jp);
+    // rotation about a perpendicular axis: lever arm up to r (the tips); about the clump
+    // axis: up to the sphere radius r - a
+    const double w = (1.0 + MAX(r * r / jp, (r - a) * (r - a) / ja)) / m;
+    wmax = MAX(wmax, w);
+  }
+  double allmax;
+  MPI_Allreduce(&wmax, &allmax, 1, MPI_DOUBLE, MPI_MAX, world);
   double kmax = 0.0;
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) kmax = MAX(kmax, MAX(coeffs[i][j].kn, coeffs[i][j].kt));
-  if (allmin >= BIG || kmax <= 0.0) return;
-  const double dtcrit = 2.0 * sqrt(allmin / kmax);
+  if (allmax <= 0.0 || kmax <= 0.0) return;
+  const double dtcrit = 2.0 / sqrt(2.0 * kmax * allmax);
   if (update->dt > dtsafety * dtcrit) {
     auto mesg = fmt::format("Pair granular/clump: timestep {:.6g} exceeds the stable limit "
-                            "{:.6g} x 2 sqrt(m_min/k_max) = {:.6g} (m_min = {:.6g}, k_max = {:.6g})",
-                            update->dt, dtsafety, dtsafety * dtcrit, allmin, kmax);
+                            "{:.6g} x 2/sqrt(2 k_max w_max) = {:.6g} (k_max = {:.6g}, w_max = "
+                            "1/m + r^2/I of the most agile body = {:.6g})",
+                            update->dt, dtsafety, dtsafety * dtcrit, kmax, allmax);
     if (dtcheck == 2) error->all(FLERR, mesg);
     if (comm->me == 0) error->warning(FLERR, mesg);
   }

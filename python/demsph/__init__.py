@@ -1,0 +1,20 @@
+"""DEMSPH Python helpers (pre-processing for the DEMSPH LAMMPS plugin).
+
+demsph.clumps
+    Random, overlap-free placement of two-sphere clumps in a box or a vertical cylinder
+    and a LAMMPS data-file writer (``Atoms # sphere`` plus a ``Clumps`` section for
+    ``fix property/atom d2_clump 4``).  Command line: ``python -m demsph.clumps --help``.
+
+The names below are imported lazily, so that ``python -m demsph.clumps`` does not import
+the module twice.
+"""
+
+__all__ = ["Box", "Cylinder", "ClumpSet", "PlacementError", "clump_volume",
+           "grading_counts", "generate_clumps", "write_data"]
+
+
+def __getattr__(name):
+    if name in __all__:
+        from . import clumps
+        return getattr(clumps, name)
+    raise AttributeError(f"module 'demsph' has no attribute {name!r}")
