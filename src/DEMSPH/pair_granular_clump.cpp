@@ -43,6 +43,13 @@ static const char cite_demsph[] =
     " doi = {10.22060/ceej.2023.21590.7772}\n"
     "}\n\n";
 
+// the sub-contact loop is inlined into compute(): it is the pair style's hot loop
+#if defined(__GNUC__)
+#define DEMSPH_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define DEMSPH_ALWAYS_INLINE inline
+#endif
+
 static constexpr int HISTSIZE = PairGranularClump::MAXSUB * PairGranularClump::NHIST;
 
 /* ---------------------------------------------------------------------- */
@@ -133,9 +140,11 @@ void PairGranularClump::sphere_data(int i, double *s) const
    returns the number of touching sub-contacts; fi = force on i, ti/tj torques on i/j
 ------------------------------------------------------------------------- */
 
-__attribute__((always_inline)) inline int PairGranularClump::contact_pair(int i, int j, const double *si, const double *sj,
-                                           double *hist, int hist_update, int want_energy,
-                                           double *fi, double *ti, double *tj, double &energy)
+DEMSPH_ALWAYS_INLINE int PairGranularClump::contact_pair(int i, int j, const double *si,
+                                                         const double *sj, double *hist,
+                                                         int hist_update, int want_energy,
+                                                         double *fi, double *ti, double *tj,
+                                                         double &energy)
 {
   double **x = atom->x;
   double **v = atom->v;
