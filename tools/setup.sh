@@ -58,8 +58,11 @@ else
       # A deb-src entry for trixie, on the same mirror as this machine's bookworm entry.
       list=/etc/apt/sources.list.d/demsph-trixie-src.sources
       if ! apt-get source --print-uris "lammps=$LAMMPS_DEB_VERSION" 2>/dev/null | grep -q orig.tar; then
-        uri=$(grep -h -E '^URIs:' /etc/apt/sources.list.d/*.sources 2>/dev/null | awk '{print $2}' | grep -v security | head -n1)
-        [ -n "$uri" ] || uri=$(grep -h -E '^deb ' /etc/apt/sources.list 2>/dev/null | awk '{print $2}' | grep -v security | head -n1)
+        # deb822 (*.sources "URIs:") or one-line format ("deb [options] URI suite ...")
+        uri=$(grep -h -E '^URIs:' /etc/apt/sources.list.d/*.sources 2>/dev/null \
+              | grep -o -E '(https?|file)://[^ ]+' | grep -v security | head -n1 || true)
+        [ -n "$uri" ] || uri=$(grep -h -E '^deb ' /etc/apt/sources.list /etc/apt/sources.list.d/*.list 2>/dev/null \
+              | grep -o -E '(https?|file)://[^ ]+' | grep -v security | head -n1 || true)
         [ -n "$uri" ] || { echo "cannot find a Debian mirror in apt's sources" >&2; exit 1; }
         log "adding deb-src entry for trixie ($uri)"
         printf 'Types: deb-src\nURIs: %s\nSuites: trixie\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' "$uri" > "$list"
