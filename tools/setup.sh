@@ -97,7 +97,7 @@ if [ ! -f "$prefix/.complete" ]; then
   log "building LAMMPS into $prefix (key $key; a cold build takes ~5-7 min on 2 cores)"
   rm -rf "$prefix/build" "$prefix/install" "$prefix/venv"
   mkdir -p "$prefix/build"
-  export CCACHE_DIR=$cache/ccache
+  export CCACHE_DIR=$cache/ccache CCACHE_BASEDIR=$cache CCACHE_NOHASHDIR=true  # hits across keys/cache roots
   cmake -S "$src/cmake" -B "$prefix/build" -G Ninja $opts \
     -DCMAKE_INSTALL_PREFIX="$prefix/install" \
     -DCMAKE_C_COMPILER=mpicc -DCMAKE_CXX_COMPILER=mpicxx \
