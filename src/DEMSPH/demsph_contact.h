@@ -133,8 +133,9 @@ namespace DEMSPH {
   // Cundall local non-viscous damping of one component: F - alpha |F| sign(v)
   inline double local_damping(double f, double v, double alpha)
   {
-    const double sgn = (double) (v > 0.0) - (double) (v < 0.0);    // branch-free sign(v)
-    return f - alpha * std::fabs(f) * sgn;
+    // sign(v) |F| as copysign, masked to 0 for v == 0 (compiles to branch-free blends)
+    const double d = alpha * std::copysign(std::fabs(f), v);
+    return (v != 0.0) ? f - d : f;
   }
 
 }    // namespace DEMSPH

@@ -250,31 +250,33 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
     double *e = cl[i];
     double L[3];
     if (!spin_kick(e[3], j, e, omega[i], torque[i], dtf, L)) continue;
-    const double lmag = sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
-    if (lmag > 0.0) {
-      // Rodrigues rotation of e about k = L/|L| by theta = |L| dt / Ip
-      const double il = 1.0 / lmag;
-      const double k[3] = {L[0] * il, L[1] * il, L[2] * il};
-      const double theta = lmag * dtv * j[3];
-      double ct, st;
-      if (theta < 1.0e-3) {    // Taylor series, truncation < theta^6/720 < 2e-21
-        const double t2 = theta * theta;
-        st = theta * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0)));
-        ct = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0));
-      } else {
-        ct = cos(theta);
-        st = sin(theta);
-      }
-      const double ke = k[0] * e[0] + k[1] * e[1] + k[2] * e[2];
-      const double kxe[3] = {k[1] * e[2] - k[2] * e[1], k[2] * e[0] - k[0] * e[2],
-                             k[0] * e[1] - k[1] * e[0]};
-      double en[3];
-      for (int d = 0; d < 3; d++) en[d] = e[d] * ct + kxe[d] * st + k[d] * ke * (1.0 - ct);
-      const double inv = 1.0 / sqrt(en[0] * en[0] + en[1] * en[1] + en[2] * en[2]);
-      e[0] = en[0] * inv;
-      e[1] = en[1] * inv;
-      e[2] = en[2] * inv;
+    // Rodrigues rotation of e about L by theta = |L| dt / Ip, written with the unnormalised
+    // L so that the usual small angles need neither sqrt nor division:
+    //   e' = e cos(theta) + (L x e) sin(theta)/|L| + L (L.e) (1 - cos(theta))/|L|^2
+    const double h = dtv * j[3];    // dt / Ip
+    const double L2 = L[0] * L[0] + L[1] * L[1] + L[2] * L[2];
+    const double t2 = L2 * h * h;   // theta^2
+    double ct, s1, c1;
+    if (t2 < 1.0e-6) {    // Taylor series, truncation < theta^6/720 < 2e-21
+      ct = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0));
+      s1 = h * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0)));
+      c1 = h * h * (0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0)));
+    } else {
+      const double theta = sqrt(t2);
+      ct = cos(theta);
+      s1 = h * sin(theta) / theta;
+      c1 = h * h * (1.0 - ct) / t2;
     }
+    const double le = L[0] * e[0] + L[1] * e[1] + L[2] * e[2];
+    const double lxe[3] = {L[1] * e[2] - L[2] * e[1], L[2] * e[0] - L[0] * e[2],
+                           L[0] * e[1] - L[1] * e[0]};
+    double en[3];
+    for (int d = 0; d < 3; d++) en[d] = e[d] * ct + lxe[d] * s1 + L[d] * le * c1;
+    // back to unit length by one Newton step for 1/sqrt (|e|^2 - 1 goes from eps to ~eps^2)
+    const double fix = 1.5 - 0.5 * (en[0] * en[0] + en[1] * en[1] + en[2] * en[2]);
+    e[0] = en[0] * fix;
+    e[1] = en[1] * fix;
+    e[2] = en[2] * fix;
     omega_of_cached(L, e, j, omega[i]);
   }
 }
