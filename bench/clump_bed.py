@@ -545,13 +545,13 @@ def report(args):
         lines += ["", f"(clump weight: {9.81 * MASS:.3e} N)", ""]
     lines += ["## Reproduce", "", "```", "source build/env.sh",
               f"python bench/clump_bed.py all --nclumps {N} --steps {steps} --repeat {args.repeat}",
-              "# as run here: a copy of the plugin (others rebuilt build/ meanwhile) and the",
-              "# prototype of bench/proposed_perf.patch built in /tmp/demsph_opt/build",
-              "cp build/demsphplugin.so /tmp/snap/",
+              "# as run here: with a copy of the plugin, so that a rebuild of build/ during",
+              "# the timings cannot mix two versions",
+              "mkdir -p /tmp/snap && cp build/demsphplugin.so /tmp/snap/",
               "python bench/clump_bed.py build --plugin-dir /tmp/snap",
               "python bench/clump_bed.py forces --plugin-dir /tmp/snap",
               f"python bench/clump_bed.py time --steps {steps} --repeat {args.repeat} "
-              "--plugin-dir /tmp/snap --compare proto=/tmp/demsph_opt/build",
+              "--plugin-dir /tmp/snap",
               "python bench/clump_bed.py report",
               "```", "",
               "or step by step: `build`, `forces`, `time`, `report` (see bench/README.md). "
