@@ -24,6 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+from demsph.clumps import union_properties  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"
 
@@ -38,20 +41,6 @@ NFLOOR = 12                  # floor spheres per row
 
 
 # ----------------------------------------------------------------------------- helpers
-def union_properties(R, a, rho):
-    """Union mass and principal inertia (axial, perpendicular) by exact Gauss quadrature."""
-    xg, wg = np.polynomial.legendre.leggauss(8)
-    m = ia = ip = 0.0
-    for lo, hi in ((0.0, a), (a, a + R)):
-        z = 0.5 * (hi - lo) * xg + 0.5 * (hi + lo)
-        w = 0.5 * (hi - lo) * wg
-        r2 = R * R - (z - a) ** 2
-        m += 2 * rho * np.sum(w * np.pi * r2)
-        ia += 2 * rho * np.sum(w * np.pi * r2 ** 2 / 2)
-        ip += 2 * rho * np.sum(w * (np.pi * r2 ** 2 / 4 + np.pi * r2 * z * z))
-    return m, ia, ip
-
-
 MASS, IAX, IPERP = union_properties(R, A, RHO)
 
 

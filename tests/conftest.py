@@ -85,15 +85,11 @@ def union_volume(R, a):
     return 2.0 * (4.0 / 3.0) * np.pi * R**3 - (np.pi / 12.0) * (4 * R + l) * (2 * R - l) ** 2
 
 
-def union_inertia_numeric(R, a, rho, n=4000):
-    """Principal inertia of the union by midpoint quadrature over discs (independent of the
-    closed forms in demsph_clump.h): Ia = Int rho pi r^4/2 dz, Ip = Int rho (pi r^4/4 + pi r^2 z^2) dz."""
-    zmax = a + R
-    z = -zmax + (np.arange(n) + 0.5) * (2 * zmax / n)
-    r2 = np.clip(R * R - (np.abs(z) - a) ** 2, 0.0, None)
-    dz = 2 * zmax / n
-    ia = np.sum(rho * np.pi * r2**2 / 2.0) * dz
-    ip = np.sum(rho * (np.pi * r2**2 / 4.0 + np.pi * r2 * z * z)) * dz
+def union_inertia_numeric(R, a, rho):
+    """Principal inertia (axial, perpendicular) of the union by exact quadrature over discs
+    (demsph.clumps.union_properties; independent of the closed forms in demsph_clump.h)."""
+    from demsph.clumps import union_properties
+    _, ia, ip = union_properties(R, a, rho)
     return ia, ip
 
 

@@ -56,7 +56,7 @@ def test_rotational_energy_uses_union_inertia(lmp, axis_omega, ref):
     w = 3.0
     one_clump(lmp, axis=(0, 0, 1), omega=tuple(w * c for c in axis_omega))
     lmp.command("run 0")
-    ia, ip = union_inertia_numeric(R, A, RHO, n=20000)
+    ia, ip = union_inertia_numeric(R, A, RHO)
     expected = 0.5 * (ia if ref == "ia" else ip) * w * w
     assert lmp.last_thermo()["f_nve[2]"] == pytest.approx(expected, rel=1e-6)
 
@@ -74,7 +74,7 @@ def test_torque_free_precession_is_exact(lmp):
     w0 = np.array([40.0, -25.0, 10.0])
     v0 = np.array([0.01, 0.0, -0.02])
     one_clump(lmp, axis=e0, omega=w0, v=v0)
-    ia, ip = union_inertia_numeric(R, A, RHO, n=20000)
+    ia, ip = union_inertia_numeric(R, A, RHO)
     Lvec = ip * w0 + (ia - ip) * np.dot(w0, e0) * e0
     dt = 1e-4
     n = 2000
@@ -85,7 +85,6 @@ def test_torque_free_precession_is_exact(lmp):
     e = atoms(lmp, "d2_clump")[0, :3]
     w = atoms(lmp, "omega")[0]
     L_now = ip * w + (ia - ip) * np.dot(w, e) * e
-    # inertia by quadrature agrees with the closed form to ~1e-8: that bounds the phase error
     np.testing.assert_allclose(e, e_exp, atol=1e-6)
     np.testing.assert_allclose(L_now, Lvec, rtol=1e-6)
     np.testing.assert_allclose(atoms(lmp, "x")[0], v0 * t, rtol=1e-12)
@@ -97,7 +96,7 @@ def spin_angmom(L, m, w, e, a, r):
     ia, ip = np.empty(len(m)), np.empty(len(m))
     for k in range(len(m)):
         rs = r[k] - a[k]
-        ia_k, ip_k = union_inertia_numeric(rs, a[k], 1.0, n=400000)
+        ia_k, ip_k = union_inertia_numeric(rs, a[k], 1.0)
         vol = union_volume(rs, a[k])
         ia[k], ip[k] = m[k] * ia_k / vol, m[k] * ip_k / vol
     we = np.sum(w * e, axis=1)

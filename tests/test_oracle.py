@@ -42,6 +42,7 @@ import numpy as np
 import pytest
 
 from conftest import new_lammps
+from demsph.clumps import union_properties
 
 # grain of Table 3 (SI units)
 D = 4.5e-3
@@ -66,22 +67,6 @@ TOL_E = 1.0e-3                    # clump axis (unit vector)
 
 
 # ------------------------------------------------------------------ union geometry (independent)
-def union_properties(R, a, rho):
-    """Mass and principal inertia (axial, perpendicular) of the union of two spheres of radius R
-    at +/- a, integrating discs of radius r(z)^2 = R^2 - (|z| - a)^2 with Gauss-Legendre rules
-    on [0, a] and [a, a + R] (the integrands are polynomials there, so the rule is exact)."""
-    xg, wg = np.polynomial.legendre.leggauss(8)
-    m = ia = ip = 0.0
-    for lo, hi in ((0.0, a), (a, a + R)):
-        z = 0.5 * (hi - lo) * xg + 0.5 * (hi + lo)
-        w = 0.5 * (hi - lo) * wg
-        r2 = R * R - (z - a) ** 2
-        m += 2 * rho * np.sum(w * np.pi * r2)
-        ia += 2 * rho * np.sum(w * np.pi * r2 ** 2 / 2)
-        ip += 2 * rho * np.sum(w * (np.pi * r2 ** 2 / 4 + np.pi * r2 * z * z))
-    return m, ia, ip
-
-
 MASS, IAX, IPERP = union_properties(R, A, RHO)
 
 

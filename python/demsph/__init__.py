@@ -9,7 +9,7 @@ The names below are imported lazily, so that ``python -m demsph.clumps`` does no
 the module twice.
 """
 
-__all__ = ["Box", "Cylinder", "ClumpSet", "PlacementError", "clump_volume",
+__all__ = ["Box", "Cylinder", "ClumpSet", "PlacementError", "clump_volume", "union_properties",
            "grading_counts", "generate_clumps", "write_data"]
 
 

@@ -54,6 +54,29 @@ def clump_volume(D, a):
     return 2.0 * (4.0 / 3.0) * np.pi * R**3 - (np.pi / 12.0) * (4.0 * R + l) * (2.0 * R - l) ** 2
 
 
+def union_properties(R, a, rho):
+    """Mass and principal inertia (axial, perpendicular through the centre) of the union of
+    two spheres of radius R at +/- a along the axis, for density rho.
+
+    Integrates discs of radius r(z)^2 = R^2 - (|z| - a)^2 with 8-point Gauss-Legendre rules
+    on [0, a] and [a, a + R]: the integrands are polynomials of degree <= 6 there, so the
+    rule is exact.  Independent of the closed forms in src/DEMSPH/demsph_clump.h, which the
+    tests compare against it."""
+    import numpy as np
+    xg, wg = np.polynomial.legendre.leggauss(8)
+    m = ia = ip = 0.0
+    for lo, hi in ((0.0, a), (a, a + R)):
+        if hi <= lo:
+            continue
+        z = 0.5 * (hi - lo) * xg + 0.5 * (hi + lo)
+        w = 0.5 * (hi - lo) * wg
+        r2 = R * R - (z - a) ** 2
+        m += 2 * rho * np.sum(w * np.pi * r2)
+        ia += 2 * rho * np.sum(w * np.pi * r2 ** 2 / 2)
+        ip += 2 * rho * np.sum(w * (np.pi * r2 ** 2 / 4 + np.pi * r2 * z * z))
+    return float(m), float(ia), float(ip)
+
+
 # ---------------------------------------------------------------------------- regions
 @dataclass(frozen=True)
 class Box:
