@@ -11,6 +11,7 @@
 
 #include "fix_nve_clump.h"
 #include "pair_granular_clump.h"
+#include "pair_sph_porous.h"
 #include "set_clump.h"
 
 #include <cstdlib>
@@ -21,6 +22,10 @@ using namespace LAMMPS_NS;
 static Pair *granular_clump_creator(LAMMPS *lmp)
 {
   return new PairGranularClump(lmp);
+}
+static Pair *sph_porous_creator(LAMMPS *lmp)
+{
+  return new PairSPHPorous(lmp);
 }
 static Fix *nve_clump_creator(LAMMPS *lmp, int argc, char **argv)
 {
@@ -53,6 +58,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "granular/clump";
   plugin.info = "DEMSPH linear contact between two-sphere clumps";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &granular_clump_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "pair";
+  plugin.name = "sph/porous";
+  plugin.info = "DEMSPH SPH pore fluid on the locally averaged equations";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &sph_porous_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "fix";

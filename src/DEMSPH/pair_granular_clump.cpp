@@ -574,6 +574,8 @@ void PairGranularClump::check_timestep()
   double **cl = (idx >= 0 && flag == 1 && cols == 4) ? atom->darray[idx] : nullptr;
   for (int i = 0; i < atom->nlocal; i++) {
     if ((atom->mask[i] & freeze_group_bit) || atom->rmass[i] <= 0.0) continue;
+    // only bodies this style sees (in pair hybrid, e.g. not the SPH particles)
+    if (!setflag[atom->type[i]][atom->type[i]]) continue;
     const double m = atom->rmass[i], r = atom->radius[i];
     const double a = cl ? cl[i][3] : 0.0;
     double ja, jp;

@@ -2,6 +2,7 @@
 // Built by CMake as demsph_unit_tests and run by tests/test_cpp_units.py.
 #include "demsph_clump.h"
 #include "demsph_contact.h"
+#include "demsph_kernel.h"
 
 #include <cmath>
 #include <cstdio>
@@ -121,6 +122,61 @@ int main()
   check_close("damping, v < 0", local_damping(10.0, -1.0, 0.7), 17.0, 1e-15);
   check_close("damping, F < 0, v > 0", local_damping(-10.0, 1.0, 0.7), -17.0, 1e-15);
   check_close("damping, v = 0", local_damping(10.0, 0.0, 0.7), 10.0, 0.0);
+
+  // --- Wendland C2 kernel (eq. 18): normalisation, gradient, compact support
+  for (int dim : {2, 3}) {
+    WendlandC2 k;
+    const double hk = 1.7e-3;
+    ++checks;
+    if (!k.set(hk, dim)) { ++failures; std::printf("FAIL kernel set\n"); }
+    // integral over the support: 3d 4 pi Int r^2 W dr, 2d 2 pi Int r W dr (Simpson, 2e5 cells)
+    const int n = 200000;
+    const double dr = 2.0 * hk / n;
+    double integral = 0.0;
+    for (int i = 0; i <= n; i++) {
+      const double r = i * dr;
+      const double wgt = (i == 0 || i == n) ? 1.0 : ((i % 2) ? 4.0 : 2.0);
+      integral += wgt * (dim == 3 ? 4.0 * PI * r * r : 2.0 * PI * r) * k.w(r);
+    }
+    integral *= dr / 3.0;
+    check_close(dim == 3 ? "kernel integral 3d" : "kernel integral 2d", integral, 1.0, 1e-6);
+    check_close("kernel zero at 2h", k.w(2.0 * hk), 0.0, 0.0, 0.0);
+    check_close("kernel zero beyond 2h", k.w(2.5 * hk), 0.0, 0.0, 0.0);
+    check_close("gradient zero beyond 2h", k.dwdr(2.1 * hk), 0.0, 0.0, 0.0);
+    // dW/dr against a central difference, and w_and_grad against w and dwdr
+    for (double q : {0.1, 0.7, 1.3, 1.9}) {
+      const double r = q * hk, e = 1e-9;
+      const double fd = (k.w(r + e) - k.w(r - e)) / (2 * e);
+      check_close("dW/dr vs finite difference", k.dwdr(r), fd, 1e-6);
+      double wv, fdw;
+      k.w_and_grad(r, wv, fdw);
+      check_close("w_and_grad value", wv, k.w(r), 1e-14);
+      check_close("w_and_grad gradient", fdw * r, k.dwdr(r), 1e-12);
+    }
+    // gradient vector dx * fdw against finite differences of W(|x|) at x and at -x:
+    // grad W(x) = -grad W(-x) (antisymmetry used for action-reaction in the pair styles)
+    const double dx[3] = {0.4e-3, -0.3e-3, 0.9e-3};
+    const double r = std::sqrt(dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]);
+    double wv, fdw;
+    k.w_and_grad(r, wv, fdw);
+    auto wat = [&](double x0, double x1, double x2) {
+      return k.w(std::sqrt(x0 * x0 + x1 * x1 + x2 * x2));
+    };
+    const double e = 1e-9;
+    for (int sgn : {1, -1})
+      for (int d = 0; d < 3; d++) {
+        double p[3] = {sgn * dx[0], sgn * dx[1], sgn * dx[2]}, q[3] = {p[0], p[1], p[2]};
+        p[d] += e;
+        q[d] -= e;
+        const double fd = (wat(p[0], p[1], p[2]) - wat(q[0], q[1], q[2])) / (2 * e);
+        check_close("gradient vector (antisymmetric in x)", sgn * dx[d] * fdw, fd, 1e-6);
+      }
+  }
+  {
+    WendlandC2 k;
+    ++checks;
+    if (k.set(-1.0, 3) || k.set(1.0, 4)) { ++failures; std::printf("FAIL kernel accepts bad h or dim\n"); }
+  }
 
   std::printf("%d passed, %d failed\n", checks - failures, failures);
   return failures ? 1 : 0;

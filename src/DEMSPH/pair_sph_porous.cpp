@@ -1,0 +1,471 @@
+/* ----------------------------------------------------------------------
+   DEMSPH package for LAMMPS: pair_style sph/porous (see doc/pair_sph_porous.rst)
+
+   Discrete equations (particle i fluid or boundary, j fluid/boundary, k grain):
+     rhobar_i = sum_j m_j W_ij                       (superficial density, summation)
+     eps_i    = 1 - sum_k V_k W_ik,  clamped to [epsmin, 1]
+     p_i      = B [ (rhobar_i / (eps_i rho0))^7 - 1 ],  B = c0^2 rho0 / 7
+     m_i dv_i/dt = - sum_j m_i m_j (eps_i p_i / rhobar_i^2 + eps_j p_j / rhobar_j^2 + Pi_ij) grad_i W_ij
+                   - sum_k (m_i / rhobar_i) p_i V_k grad_i W_ik
+     F_k (grain) = - sum_i (m_i / rhobar_i) p_i V_k grad_k W_ki   (= -V_k grad p, buoyancy)
+   The first sum discretises -grad(eps p) / rhobar conservatively; the second adds
+   p grad(eps) / rhobar, so that the fluid feels -(eps/rhobar) grad p = -(1/rho_f) grad p
+   (eq. 12), and its exact pairwise reaction is the pressure force -V grad p on the grains.
+------------------------------------------------------------------------- */
+
+#include "pair_sph_porous.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "demsph_clump.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+static const char *FIELDS_FIX = "DEMSPH_SPH_FIELDS";
+
+/* ---------------------------------------------------------------------- */
+
+PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
+{
+  single_enable = 0;
+  restartinfo = 1;
+  no_virial_fdotr_compute = 1;
+  comm_forward = 3;
+  nextra = 2;
+  pvector = new double[nextra];
+  h = rho0 = c0 = mu = lambda = 0.0;
+  epsmin = 0.2;
+  pback = 0.0;
+  lambda_set = 0;
+  visc_all = 1;
+  dtcheck = 1;
+  B = 0.0;
+  role = nullptr;
+  idx_rho = idx_eps = idx_p = -1;
+  vmax_seen = 0.0;
+
+  // per-atom fields for dumps, variables, computes and the Python module
+  int flag, cols;
+  if (atom->find_custom("rhobar", flag, cols) < 0)
+    modify->add_fix(fmt::format("{} all property/atom d_rhobar d_eps d_pf ghost yes", FIELDS_FIX));
+}
+
+PairSPHPorous::~PairSPHPorous()
+{
+  delete[] pvector;
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    delete[] role;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHPorous::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  role = new int[n + 1];
+  for (int i = 0; i <= n; i++) {
+    role[i] = NONE;
+    for (int j = 0; j <= n; j++) setflag[i][j] = 0;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   pair_style sph/porous h H rho0 R c0 C mu MU [lambda L] [viscosity all|approaching]
+                         [epsmin E] [dtcheck no|warn|error]
+------------------------------------------------------------------------- */
+
+void PairSPHPorous::settings(int narg, char **arg)
+{
+  double hv = -1.0, rv = -1.0, cv = -1.0, mv = -1.0;
+  int iarg = 0;
+  while (iarg < narg) {
+    if (iarg + 2 > narg) error->all(FLERR, "pair_style sph/porous keyword {} needs a value", arg[iarg]);
+    const char *kw = arg[iarg];
+    const char *val = arg[iarg + 1];
+    if (strcmp(kw, "h") == 0) {
+      hv = utils::numeric(FLERR, val, false, lmp);
+      if (hv <= 0.0) error->all(FLERR, "Illegal pair_style sph/porous h {}: must be > 0", val);
+    } else if (strcmp(kw, "rho0") == 0) {
+      rv = utils::numeric(FLERR, val, false, lmp);
+      if (rv <= 0.0) error->all(FLERR, "Illegal pair_style sph/porous rho0 {}: must be > 0", val);
+    } else if (strcmp(kw, "c0") == 0) {
+      cv = utils::numeric(FLERR, val, false, lmp);
+      if (cv <= 0.0) error->all(FLERR, "Illegal pair_style sph/porous c0 {}: must be > 0", val);
+    } else if (strcmp(kw, "mu") == 0) {
+      mv = utils::numeric(FLERR, val, false, lmp);
+      if (mv < 0.0) error->all(FLERR, "Illegal pair_style sph/porous mu {}: must be >= 0", val);
+    } else if (strcmp(kw, "lambda") == 0) {
+      lambda = utils::numeric(FLERR, val, false, lmp);
+      if (lambda < 0.0) error->all(FLERR, "Illegal pair_style sph/porous lambda {}: must be >= 0", val);
+      lambda_set = 1;
+    } else if (strcmp(kw, "viscosity") == 0) {
+      if (strcmp(val, "all") == 0) visc_all = 1;
+      else if (strcmp(val, "approaching") == 0) visc_all = 0;
+      else error->all(FLERR, "Illegal pair_style sph/porous viscosity {}: must be all or approaching", val);
+    } else if (strcmp(kw, "pback") == 0) {
+      pback = utils::numeric(FLERR, val, false, lmp);
+      if (pback < 0.0) error->all(FLERR, "Illegal pair_style sph/porous pback {}: must be >= 0", val);
+    } else if (strcmp(kw, "epsmin") == 0) {
+      epsmin = utils::numeric(FLERR, val, false, lmp);
+      if (epsmin <= 0.0 || epsmin > 1.0)
+        error->all(FLERR, "Illegal pair_style sph/porous epsmin {}: must be in (0,1]", val);
+    } else if (strcmp(kw, "dtcheck") == 0) {
+      if (strcmp(val, "no") == 0) dtcheck = 0;
+      else if (strcmp(val, "warn") == 0) dtcheck = 1;
+      else if (strcmp(val, "error") == 0) dtcheck = 2;
+      else error->all(FLERR, "Illegal pair_style sph/porous dtcheck {}: must be no, warn or error", val);
+    } else
+      error->all(FLERR, "Unknown pair_style sph/porous keyword {}", kw);
+    iarg += 2;
+  }
+  if (hv < 0.0) error->all(FLERR, "pair_style sph/porous: missing h");
+  if (rv < 0.0) error->all(FLERR, "pair_style sph/porous: missing rho0");
+  if (cv < 0.0) error->all(FLERR, "pair_style sph/porous: missing c0");
+  if (mv < 0.0 && !lambda_set) error->all(FLERR, "pair_style sph/porous: missing mu (or lambda)");
+  h = hv;
+  rho0 = rv;
+  c0 = cv;
+  mu = (mv < 0.0) ? 0.0 : mv;
+  // Monaghan viscosity applied to all pairs acts as a kinematic viscosity
+  // nu = lambda h c0 / 10 in 3d (Monaghan 2005): lambda from the physical viscosity
+  if (!lambda_set) lambda = 10.0 * mu / (rho0 * h * c0);
+  B = c0 * c0 * rho0 / 7.0;
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff * * role_1 ... role_ntypes   (fluid, boundary, solid, none)
+------------------------------------------------------------------------- */
+
+void PairSPHPorous::coeff(int narg, char **arg)
+{
+  if (!allocated) allocate();
+  const int ntypes = atom->ntypes;
+  if (narg < 2 || strcmp(arg[0], "*") != 0 || strcmp(arg[1], "*") != 0)
+    error->all(FLERR, "pair_coeff sph/porous must be pair_coeff * * role_1 ... role_ntypes");
+  if (narg != 2 + ntypes)
+    error->all(FLERR, "pair_coeff sph/porous needs one role per atom type ({}), got {}", ntypes,
+               narg - 2);
+  for (int t = 1; t <= ntypes; t++) {
+    const char *r = arg[1 + t];
+    if (strcmp(r, "fluid") == 0) role[t] = FLUID;
+    else if (strcmp(r, "boundary") == 0) role[t] = BOUNDARY;
+    else if (strcmp(r, "solid") == 0) role[t] = SOLID;
+    else if (strcmp(r, "none") == 0 || strcmp(r, "NULL") == 0) role[t] = NONE;
+    else
+      error->all(FLERR, "Illegal pair_coeff sph/porous role {} for type {}: must be fluid, boundary, "
+                 "solid or none", r, t);
+  }
+  for (int i = 1; i <= ntypes; i++)
+    for (int j = i; j <= ntypes; j++) setflag[i][j] = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHPorous::find_fields()
+{
+  int flag, cols;
+  idx_rho = atom->find_custom("rhobar", flag, cols);
+  if (idx_rho < 0 || flag != 1 || cols != 0)
+    error->all(FLERR, "Pair sph/porous requires the per-atom property d_rhobar");
+  idx_eps = atom->find_custom("eps", flag, cols);
+  if (idx_eps < 0 || flag != 1 || cols != 0)
+    error->all(FLERR, "Pair sph/porous requires the per-atom property d_eps");
+  idx_p = atom->find_custom("pf", flag, cols);
+  if (idx_p < 0 || flag != 1 || cols != 0)
+    error->all(FLERR, "Pair sph/porous requires the per-atom property d_pf");
+}
+
+void PairSPHPorous::init_style()
+{
+  if (!atom->rmass_flag || !atom->radius_flag)
+    error->all(FLERR, "Pair sph/porous requires atom attributes rmass and radius (atom_style sphere)");
+  if (!kernel.set(h, domain->dimension))
+    error->all(FLERR, "Pair sph/porous: cannot set up the kernel for h = {} in {}d", h, domain->dimension);
+  find_fields();
+  int nfluid = 0;
+  for (int t = 1; t <= atom->ntypes; t++)
+    if (role[t] == FLUID) nfluid++;
+  if (!nfluid) error->all(FLERR, "Pair sph/porous: no atom type has the role fluid");
+  neighbor->add_request(this, NeighConst::REQ_FULL);
+}
+
+double PairSPHPorous::init_one(int i, int j)
+{
+  const int ri = role[i], rj = role[j];
+  const bool interact = (ri == FLUID || ri == BOUNDARY || rj == FLUID || rj == BOUNDARY) &&
+      ri != NONE && rj != NONE;
+  return interact ? kernel.cut : 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   stability guard: acoustic CFL 0.25 h / c0 and viscous limit 0.125 h^2 / nu
+------------------------------------------------------------------------- */
+
+void PairSPHPorous::setup()
+{
+  if (!dtcheck) return;
+  const double dt = update->dt;
+  const double nu = lambda * h * c0 / 10.0;
+  const double dt_acoustic = 0.25 * h / c0;
+  const double dt_visc = (nu > 0.0) ? 0.125 * h * h / nu : 1.0e300;
+  std::string mesg;
+  if (dt > dt_acoustic)
+    mesg = fmt::format("Pair sph/porous: timestep {:.6g} exceeds the acoustic limit 0.25 h / c0 = {:.6g}",
+                       dt, dt_acoustic);
+  else if (dt > dt_visc)
+    mesg = fmt::format("Pair sph/porous: timestep {:.6g} exceeds the viscous limit 0.125 h^2 / nu = {:.6g}",
+                       dt, dt_visc);
+  if (mesg.empty()) return;
+  if (dtcheck == 2) error->all(FLERR, mesg);
+  if (comm->me == 0) error->warning(FLERR, mesg);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHPorous::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double *rmass = atom->rmass;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  double *rho = atom->dvector[idx_rho];
+  double *eps = atom->dvector[idx_eps];
+  double *pf = atom->dvector[idx_p];
+
+  // solid volume carried by grain atom k, placed at its centre: the union volume of a
+  // clump (d2_clump), else the sphere's (radius and d2_clump are border-communicated)
+  int flag, cols;
+  const int idx_cl = atom->find_custom("clump", flag, cols);
+  double **cl = (idx_cl >= 0 && flag == 1 && cols == 4) ? atom->darray[idx_cl] : nullptr;
+  auto volume = [&](int k) {
+    const double r = atom->radius[k];
+    const double a = cl ? cl[k][3] : 0.0;
+    return (a > 0.0) ? DEMSPH::clump_volume(r - a, a) : 4.0 / 3.0 * DEMSPH::PI * r * r * r;
+  };
+
+  const int inum = list->inum;
+  int *ilist = list->ilist;
+  int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  const double cutsq_k = kernel.cutsq;
+  const double w0 = kernel.w(0.0);
+
+  // pass 1: superficial density, porosity, pressure of fluid and boundary particles
+  double nclamp = 0.0, nfluid = 0.0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int ri = role[type[i]];
+    if (ri != FLUID && ri != BOUNDARY) {
+      rho[i] = eps[i] = pf[i] = 0.0;
+      continue;
+    }
+    double rsum = rmass[i] * w0, solid = 0.0;
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int rj = role[type[j]];
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cutsq_k) continue;
+      const double w = kernel.w(sqrt(rsq));
+      if (rj == FLUID || rj == BOUNDARY)
+        rsum += rmass[j] * w;
+      else if (rj == SOLID)
+        solid += volume(j) * w;
+    }
+    double e = 1.0 - solid;
+    if (e < epsmin) {
+      e = epsmin;
+      nclamp += 1.0;
+    } else if (e > 1.0)
+      e = 1.0;
+    rho[i] = rsum;
+    eps[i] = e;
+    const double ratio = rsum / (e * rho0);
+    const double r2 = ratio * ratio;
+    pf[i] = B * (r2 * r2 * r2 * ratio - 1.0) + pback;
+    if (ri == FLUID) nfluid += 1.0;
+  }
+  comm->forward_comm(this);
+
+  // pass 2: forces (full list: each rank computes the force on its own atoms only)
+  const double eta2 = 0.01 * h * h;
+  double vmax2 = 0.0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int ri = role[type[i]];
+    if (ri == NONE) continue;
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+    if (ri == FLUID) vmax2 = MAX(vmax2, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+
+    if (ri == FLUID || ri == BOUNDARY) {
+      const double pi_term = eps[i] * pf[i] / (rho[i] * rho[i]);
+      const double pi_over_rho = pf[i] / rho[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const int rj = role[type[j]];
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k || rsq == 0.0) continue;
+        double w, fdw;
+        kernel.w_and_grad(sqrt(rsq), w, fdw);    // grad_i W_ij = (dx, dy, dz) fdw
+        double s;
+        if (rj == FLUID || rj == BOUNDARY) {
+          const double vdx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
+              (v[i][2] - v[j][2]) * dz;
+          double visc = 0.0;
+          if (lambda > 0.0 && (visc_all || vdx < 0.0)) {
+            const double phi = h * vdx / (rsq + eta2);
+            visc = -lambda * c0 * phi / (0.5 * (rho[i] + rho[j]));
+          }
+          s = -rmass[i] * rmass[j] * (pi_term + eps[j] * pf[j] / (rho[j] * rho[j]) + visc) * fdw;
+        } else if (rj == SOLID) {
+          s = -rmass[i] * pi_over_rho * volume(j) * fdw;
+        } else
+          continue;
+        fx += s * dx;
+        fy += s * dy;
+        fz += s * dz;
+      }
+    } else if (ri == SOLID) {
+      const double vi = volume(i);
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const int rj = role[type[j]];
+        if (rj != FLUID && rj != BOUNDARY) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k || rsq == 0.0) continue;
+        double w, fdw;
+        kernel.w_and_grad(sqrt(rsq), w, fdw);
+        const double s = -(rmass[j] / rho[j]) * pf[j] * vi * fdw;
+        fx += s * dx;
+        fy += s * dy;
+        fz += s * dz;
+      }
+    }
+    f[i][0] += fx;
+    f[i][1] += fy;
+    f[i][2] += fz;
+  }
+  pvector[0] = nclamp;
+  pvector[1] = nfluid;
+
+  // velocity guard: c0 >= 10 |u|max keeps density variations below 1 %
+  if (dtcheck && update->ntimestep % 100 == 0) {
+    double vmax = sqrt(vmax2), all;
+    MPI_Allreduce(&vmax, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+    if (all > 0.1 * c0 && all > 1.01 * vmax_seen && comm->me == 0)
+      error->warning(FLERR, "Pair sph/porous: max fluid speed {:.4g} exceeds c0/10 = {:.4g} "
+                     "(density variations above 1 %)", all, 0.1 * c0);
+    vmax_seen = MAX(vmax_seen, all);
+  }
+  (void) nall;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int PairSPHPorous::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  double *rho = atom->dvector[idx_rho];
+  double *eps = atom->dvector[idx_eps];
+  double *pf = atom->dvector[idx_p];
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    buf[m++] = rho[j];
+    buf[m++] = eps[j];
+    buf[m++] = pf[j];
+  }
+  return m;
+}
+
+void PairSPHPorous::unpack_forward_comm(int n, int first, double *buf)
+{
+  double *rho = atom->dvector[idx_rho];
+  double *eps = atom->dvector[idx_eps];
+  double *pf = atom->dvector[idx_p];
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    rho[i] = buf[m++];
+    eps[i] = buf[m++];
+    pf[i] = buf[m++];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHPorous::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  fwrite(&role[1], sizeof(int), atom->ntypes, fp);
+}
+
+void PairSPHPorous::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  if (comm->me == 0) utils::sfread(FLERR, &role[1], sizeof(int), atom->ntypes, fp, nullptr, error);
+  MPI_Bcast(&role[1], atom->ntypes, MPI_INT, 0, world);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) setflag[i][j] = 1;
+}
+
+void PairSPHPorous::write_restart_settings(FILE *fp)
+{
+  double d[8] = {h, rho0, c0, mu, lambda, epsmin, B, pback};
+  int n[3] = {lambda_set, visc_all, dtcheck};
+  fwrite(d, sizeof(double), 8, fp);
+  fwrite(n, sizeof(int), 3, fp);
+}
+
+void PairSPHPorous::read_restart_settings(FILE *fp)
+{
+  double d[8];
+  int n[3];
+  if (comm->me == 0) {
+    utils::sfread(FLERR, d, sizeof(double), 8, fp, nullptr, error);
+    utils::sfread(FLERR, n, sizeof(int), 3, fp, nullptr, error);
+  }
+  MPI_Bcast(d, 8, MPI_DOUBLE, 0, world);
+  MPI_Bcast(n, 3, MPI_INT, 0, world);
+  h = d[0], rho0 = d[1], c0 = d[2], mu = d[3], lambda = d[4], epsmin = d[5], B = d[6], pback = d[7];
+  lambda_set = n[0], visc_all = n[1], dtcheck = n[2];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *PairSPHPorous::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, "kernel") == 0) return (void *) &kernel;
+  if (strcmp(str, "h") == 0) return (void *) &h;
+  if (strcmp(str, "rho0") == 0) return (void *) &rho0;
+  if (strcmp(str, "c0") == 0) return (void *) &c0;
+  return nullptr;
+}

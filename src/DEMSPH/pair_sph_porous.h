@@ -1,0 +1,58 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   DEMSPH package for LAMMPS: coupled DEM-SPH for saturated sand.
+   pair_style sph/porous: weakly compressible SPH on the locally averaged (Anderson-Jackson)
+   equations, Wendland C2 kernel, porosity from the grains, Tait EOS, Monaghan viscosity.
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(sph/porous,PairSPHPorous);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_SPH_POROUS_H
+#define LMP_PAIR_SPH_POROUS_H
+
+#include "demsph_kernel.h"
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairSPHPorous : public Pair {
+ public:
+  enum { NONE = 0, FLUID = 1, BOUNDARY = 2, SOLID = 3 };
+
+  PairSPHPorous(class LAMMPS *);
+  ~PairSPHPorous() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void setup() override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  void *extract(const char *, int &) override;
+
+  DEMSPH::WendlandC2 kernel;    // the one kernel object (fetched by other DEMSPH styles)
+
+ protected:
+  double h, rho0, c0, mu, lambda, epsmin, pback;
+  int lambda_set, visc_all, dtcheck;
+  int *role;                       // per type: NONE, FLUID, BOUNDARY, SOLID
+  double B;                        // Tait stiffness c0^2 rho0 / gamma
+  int idx_rho, idx_eps, idx_p;     // custom per-atom arrays d_rhobar, d_eps, d_pf
+  double vmax_seen;
+
+  void allocate();
+  void find_fields();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,203 @@
+"""pair sph/porous (issue 3, in development): porosity from the grains, exact momentum
+exchange between the phases, MPI invariance, bad input.  The hydrostatic and Poiseuille
+validations are still open (see the issue)."""
+import numpy as np
+import pytest
+
+from conftest import new_lammps, read_dump, run_lmp, union_volume
+
+H = 2.0e-3          # smoothing length (support 2h = 4 mm)
+RHO0 = 1000.0
+
+
+def lattice_porosity(L, spacing, D, clump=False, probes=((3.1e-3, 2.7e-3, 4.3e-3),)):
+    """Grains on a periodic simple cubic lattice, fluid probe particles inside; run 0."""
+    n = 8
+    box = n * spacing
+    L.commands_string(f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+comm_modify vel yes
+fix cl all property/atom d2_clump 4 ghost yes
+region box block 0 {box} 0 {box} 0 {box}
+create_box 2 box
+lattice sc {spacing}
+create_atoms 2 box
+""")
+    if clump:
+        L.command(f"set_clump all diameter {D} overlap 0.8 axis random 5 density 2650")
+    else:
+        L.command(f"set_clump all diameter {D} single density 2650")
+    for k, p in enumerate(probes):
+        L.command(f"create_atoms 1 single {p[0]} {p[1]} {p[2]} units box")
+    L.commands_string(f"""
+set type 1 diameter 1e-4
+set type 1 mass 1e-6
+pair_style sph/porous h {H} rho0 {RHO0} c0 10 mu 1e-3
+pair_coeff * * fluid solid
+run 0
+""")
+    t = L.numpy.extract_atom("type")
+    eps = L.numpy.extract_atom("d_eps")
+    return eps[t == 1].copy(), box
+
+
+@pytest.mark.parametrize("probe", [(3.1e-3, 2.7e-3, 4.3e-3), (5.0e-3, 5.0e-3, 5.0e-3),
+                                   (2.33e-3, 6.1e-3, 0.7e-3)])
+def test_porosity_of_sphere_lattice(probe):
+    """eps = 1 - sum_k V_k W(x - x_k) (eq. 21) for spheres of D = 1.2 mm on a lattice of
+    spacing s = 1.33 mm: the true porosity is 1 - pi D^3 / (6 s^3) = 0.615.  With h / s = 1.5
+    the kernel sum over a lattice is 1 to 0.3 % (see the kernel tests), so eps is within 1 %
+    anywhere in the bed (there are no edges: the box is periodic)."""
+    s, D = 1.33e-3, 1.2e-3
+    L = new_lammps()
+    try:
+        eps, _ = lattice_porosity(L, s, D, probes=(probe,))
+    finally:
+        L.close()
+    expected = 1 - np.pi * D**3 / (6 * s**3)
+    assert eps[0] == pytest.approx(expected, rel=0.01)
+
+
+def test_porosity_of_clump_lattice_uses_union_volume():
+    """Clumps (80 %, D = 1.0 mm spheres) on the same lattice: the solid volume per cell is the
+    union volume (MODEL.md section 1), not the volume of two spheres."""
+    s, D = 1.33e-3, 1.0e-3
+    L = new_lammps()
+    try:
+        eps, _ = lattice_porosity(L, s, D, clump=True)
+    finally:
+        L.close()
+    a = 0.5 * (1 - 0.8) * D
+    expected = 1 - union_volume(D / 2, a) / s**3
+    wrong = 1 - 2 * (np.pi * D**3 / 6) / s**3
+    assert eps[0] == pytest.approx(expected, rel=0.01)
+    assert abs(eps[0] - wrong) > 0.05
+
+
+MOMENTUM = """
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+comm_modify vel yes
+region box block 0 0.012 0 0.012 0 0.012
+create_box 2 box
+lattice sc 1.0e-3 origin 0.5 0.5 0.5
+create_atoms 1 box
+lattice sc 3.0e-3 origin 0.3 0.3 0.3
+create_atoms 2 box
+reset_atoms id sort yes
+set type 1 diameter 1e-4
+set type 1 mass 1e-6
+set type 2 diameter 1.5e-3
+set type 2 density 2650
+variable ux atom 0.05*sin(id*12.9898)
+variable uy atom 0.05*sin(id*78.233)
+variable uz atom 0.05*sin(id*37.719)
+velocity all set v_ux v_uy v_uz
+pair_style sph/porous h 1.5e-3 rho0 1000 c0 10 mu 1e-3 pback 1000
+pair_coeff * * fluid solid
+neighbor 0.3e-3 bin
+fix nve all nve
+compute p all pair sph/porous
+variable px equal mass(all)*vcm(all,x)
+variable py equal mass(all)*vcm(all,y)
+variable pz equal mass(all)*vcm(all,z)
+thermo_style custom step v_px v_py v_pz ke
+thermo_modify format float %.17g
+thermo 50
+timestep 1e-5
+run 200
+write_dump all custom final.dump id x y z vx vy vz fx fy fz d_pf d_eps modify sort id format float %.17g
+"""
+
+
+def test_total_momentum_of_fluid_and_grains_is_conserved(tmp_path):
+    """No gravity, no walls, moving grains in a periodic fluid: every fluid-fluid and
+    fluid-grain force is one half of an exactly antisymmetric pair (the grain's pressure force
+    -V grad p is the reaction of the fluid's p grad(eps) term), so the total momentum of
+    fluid + grains stays at its initial value up to round-off."""
+    from conftest import parse_thermo
+    log = run_lmp(MOMENTUM, tmp_path, 1)
+    rows = parse_thermo(log)
+    P = np.array([[r["v_px"], r["v_py"], r["v_pz"]] for r in rows])
+    ke = np.array([r["KinEng"] for r in rows])
+    scale = np.sqrt(2 * ke[0] * 1e-6 * 1728)  # |m v| scale of one fluid particle times N
+    assert np.abs(P - P[0]).max() < 1e-12 * scale
+    assert abs(ke[-1] - ke[0]) > 1e-3 * ke[0], "forces must act (kinetic energy changes)"
+    d = read_dump(tmp_path / "final.dump")
+    assert d["d_eps"].min() < 0.97, "grains must lower the porosity somewhere"
+
+
+@pytest.mark.parametrize("nprocs", [2, 4])
+def test_ranks_give_same_result(tmp_path, nprocs):
+    """Same input on 1 and N ranks: the fluid is not chaotic over 200 steps, so the results
+    agree to round-off amplified mildly (measured: 1e-15 relative)."""
+    (tmp_path / "np1").mkdir()
+    (tmp_path / "npn").mkdir()
+    run_lmp(MOMENTUM, tmp_path / "np1", 1)
+    run_lmp(MOMENTUM, tmp_path / "npn", nprocs)
+    a = read_dump(tmp_path / "np1" / "final.dump")
+    b = read_dump(tmp_path / "npn" / "final.dump")
+    for k in ("x", "y", "z"):
+        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-15)
+    fs = np.abs(a["fx"]).max()
+    for k in ("fx", "fy", "fz"):
+        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-9 * fs)
+    np.testing.assert_allclose(a["d_pf"], b["d_pf"], rtol=1e-10, atol=1e-9)
+
+
+BASE = """
+units si
+atom_style sphere
+region box block 0 0.01 0 0.01 0 0.01
+create_box 2 box
+create_atoms 1 single 0.005 0.005 0.005
+"""
+
+BAD = {
+    "h <= 0": ("pair_style sph/porous h 0 rho0 1000 c0 10 mu 1e-3\n", "h 0: must be > 0"),
+    "c0 <= 0": ("pair_style sph/porous h 1e-3 rho0 1000 c0 -1 mu 1e-3\n", "c0 -1: must be > 0"),
+    "rho0 missing": ("pair_style sph/porous h 1e-3 c0 10 mu 1e-3\n", "missing rho0"),
+    "mu negative": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu -1\n", "mu -1"),
+    "unknown keyword": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 gamma 7\n",
+                        "Unknown pair_style sph/porous keyword gamma"),
+    "bad role": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\npair_coeff * * fluid water\n",
+                 "role water for type 2"),
+    "missing roles": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\npair_coeff * * fluid\n",
+                      "one role per atom type (2), got 1"),
+    "no fluid type": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\npair_coeff * * solid solid\nrun 0\n",
+                      "no atom type has the role fluid"),
+    "missing coefficients": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\nrun 0\n",
+                             "pair coeffs are not set"),
+    "time step too large": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 dtcheck error\n"
+                            "pair_coeff * * fluid solid\nset type 1 mass 1e-6\ntimestep 1e-4\nrun 0\n",
+                            "exceeds the acoustic limit"),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD))
+def test_bad_input(name):
+    text, expected = BAD[name]
+    L = new_lammps()
+    try:
+        with pytest.raises(Exception) as err:
+            L.commands_string(BASE + text)
+        assert expected in str(err.value), f"{name}: got {err.value}"
+    finally:
+        L.close()
+
+
+def test_wrong_atom_style():
+    L = new_lammps()
+    try:
+        with pytest.raises(Exception) as err:
+            L.commands_string(BASE.replace("atom_style sphere", "atom_style atomic") +
+                              "mass * 1.0\npair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\n"
+                              "pair_coeff * * fluid solid\nrun 0\n")
+        assert "requires atom attributes rmass and radius" in str(err.value)
+    finally:
+        L.close()
