@@ -1,0 +1,106 @@
+"""Validation of pair sph/porous against analytic solutions (pure fluid).
+
+Measurements behind the tolerances (dx = 1 mm, h = 2 dx, c0 = 10 m/s, 4x4 lateral cells):
+- hydrostatic column, masses set to the hydrostatic Tait density, walls 4h thick:
+  static residual |a_z| <= 0.0021 g; after 2000 steps dp/dz = -1.0014 rho_f g (interior).
+  NOTE walls only 2h thick give a_z ~ -134 m/s^2 on the first fluid layer: the outer
+  boundary particles have a truncated kernel sum (rhobar ~ 690) and a large negative p.
+- Poiseuille (mu = 0.5, F = 2 m/s^2, gap 10 mm, from rest, 0.1 s): curvature gives
+  nu_eff / nu = 1.010; the no-slip plane sits 0.65 dx behind the nominal wall (first order).
+"""
+import numpy as np
+from conftest import run_lmp, read_dump
+
+G = 9.81
+
+BOX = """
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+variable dx equal 1e-3
+variable L equal 4e-3
+variable H equal {H}
+variable wall equal 8.1e-3
+region box block 0 ${{L}} 0 ${{L}} $(-v_wall-0.5e-3) $(v_H+v_wall+0.5e-3) units box
+create_box 2 box
+lattice sc ${{dx}} origin 0.5 0.5 0.5
+region fl block 0 ${{L}} 0 ${{L}} 0 ${{H}} units box
+region wb block 0 ${{L}} 0 ${{L}} $(-v_wall) 0 units box
+region wt block 0 ${{L}} 0 ${{L}} ${{H}} $(v_H+v_wall) units box
+create_atoms 1 region fl
+create_atoms 2 region wb
+create_atoms 2 region wt
+set group all diameter 1e-4
+set group all mass 1e-6
+group fluid type 1
+"""
+
+HYDRO = BOX + """
+variable B equal 100*1000/7
+# superficial mass from the hydrostatic Tait density, continued into both walls
+variable mh atom 1e-6*(1+1000*9.81*(v_H-z)/v_B)^(1/7)
+set group all mass v_mh
+pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 0.05 pback 2000
+pair_coeff * * fluid boundary
+neighbor 3e-4 bin
+fix g fluid gravity 9.81 vector 0 0 -1
+fix nve fluid nve
+fix damp fluid viscous 1e-4
+timestep 1e-5
+run {n}
+write_dump all custom final.dump id type z vz fz mass d_pf d_rhobar d_eps modify sort id format float %.14g
+"""
+
+
+def _hydro(tmp_path, n):
+    run_lmp(HYDRO.format(H=20e-3, n=n), tmp_path)
+    d = read_dump(tmp_path / "final.dump")
+    return {k: v[d["type"] == 1] for k, v in d.items()}
+
+
+def test_hydrostatic_static_balance(tmp_path):
+    """Hydrostatic Tait state: SPH pressure force balances gravity, |a_z| < 1 % g (measured 0.21 %)."""
+    d = _hydro(tmp_path, 0)
+    az = d["fz"] / d["mass"]          # includes gravity: zero in equilibrium
+    assert np.abs(az).max() < 0.01 * G
+
+
+def test_hydrostatic_gradient_after_settling(tmp_path):
+    """dp/dz = -rho_f g in the interior (2h from walls) within 1 % (measured 0.14 %)."""
+    d = _hydro(tmp_path, 2000)
+    z, p = d["z"], d["d_pf"]
+    sel = (z > 4e-3) & (z < 16e-3)
+    slope = np.polyfit(z[sel], p[sel], 1)[0]
+    rho_f = np.mean(d["d_rhobar"][sel] / d["d_eps"][sel])
+    assert abs(-slope / (rho_f * G) - 1) < 0.01
+    assert np.abs(d["vz"]).max() < 1e-3
+
+
+POIS = BOX + """
+pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 0.5 pback 2000
+pair_coeff * * fluid boundary
+neighbor 3e-4 bin
+fix g fluid gravity 2.0 vector 1 0 0
+fix nve fluid nve
+timestep 1e-5
+run 10000
+write_dump all custom final.dump id type z vx modify sort id format float %.14g
+"""
+
+
+def test_poiseuille_viscosity_and_wall_offset(tmp_path):
+    """u(z) = F (z+d)(H+d-z) / (2 nu), nu = mu/rho0: fitted nu within 5 % (measured 1.0 %);
+    the fixed boundary particles put the no-slip plane d = 0.65 dx outside the nominal
+    wall (first-order wall error, measured 0.65/0.72/0.72 dx at dx = 1/0.67/0.5 mm)."""
+    H, F, nu, dx = 10e-3, 2.0, 0.5 / 1000, 1e-3
+    run_lmp(POIS.format(H=H), tmp_path)
+    d = read_dump(tmp_path / "final.dump")
+    fl = d["type"] == 1
+    A = np.polyfit(d["z"][fl], d["vx"][fl], 2)
+    nu_eff = F / (2 * -A[0])
+    assert abs(nu_eff / nu - 1) < 0.05
+    zeros = np.sort(np.roots(A).real)
+    assert 0.4 * dx < -zeros[0] < 0.9 * dx
+    assert 0.4 * dx < zeros[1] - H < 0.9 * dx
