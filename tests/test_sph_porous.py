@@ -201,3 +201,25 @@ def test_wrong_atom_style():
         assert "requires atom attributes rmass and radius" in str(err.value)
     finally:
         L.close()
+
+
+def test_restart_continues_identically(tmp_path):
+    """write_restart after 100 steps, then 100 more, equals read_restart + 100 steps: the
+    style's settings and roles come from the restart file, the per-atom fields are recomputed
+    from the positions at setup (summation density), so nothing else must be carried."""
+    full = MOMENTUM.replace("run 200\n", "run 100\nwrite_restart mid.restart\nrun 100\n")
+    run_lmp(full, tmp_path, 1)
+    ref = read_dump(tmp_path / "final.dump")
+    cont = """
+read_restart mid.restart
+neighbor 0.3e-3 bin
+fix nve all nve
+timestep 1e-5
+run 100
+write_dump all custom cont.dump id x y z vx vy vz fx fy fz d_pf d_eps modify sort id format float %.17g
+"""
+    run_lmp(cont, tmp_path, 1)
+    out = read_dump(tmp_path / "cont.dump")
+    for k in ("x", "y", "z", "vx", "vy", "vz"):
+        np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-14 * max(np.abs(ref[k]).max(), 1e-30))
+    np.testing.assert_allclose(out["d_pf"], ref["d_pf"], rtol=1e-10, atol=1e-8)
