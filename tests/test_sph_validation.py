@@ -9,6 +9,7 @@ Measurements behind the tolerances (dx = 1 mm, h = 2 dx, c0 = 10 m/s, 4x4 latera
   nu_eff / nu = 1.010; the no-slip plane sits 0.65 dx behind the nominal wall (first order).
 """
 import numpy as np
+import pytest
 from conftest import run_lmp, read_dump
 
 G = 9.81
@@ -104,3 +105,91 @@ def test_poiseuille_viscosity_and_wall_offset(tmp_path):
     zeros = np.sort(np.roots(A).real)
     assert 0.4 * dx < -zeros[0] < 0.9 * dx
     assert 0.4 * dx < zeros[1] - H < 0.9 * dx
+
+
+GRAIN_COLUMN = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+variable dx equal 1e-3
+variable L equal 4e-3
+variable H equal 20e-3
+variable wall equal 8.1e-3
+region box block 0 ${L} 0 ${L} $(-v_wall-0.5e-3) $(v_H+v_wall+0.5e-3) units box
+create_box 3 box
+lattice sc ${dx} origin 0.5 0.5 0.5
+region fl block 0 ${L} 0 ${L} 0 ${H} units box
+region wb block 0 ${L} 0 ${L} $(-v_wall) 0 units box
+region wt block 0 ${L} 0 ${L} ${H} $(v_H+v_wall) units box
+create_atoms 1 region fl
+create_atoms 2 region wb
+create_atoms 2 region wt
+set group all diameter 1e-4
+lattice sc 2e-3 origin 0.25 0.25 0.25
+region gr block 0 ${L} 0 ${L} 2e-3 18e-3 units box
+create_atoms 3 region gr
+set type 3 diameter 1.9e-3
+set type 3 density 2650
+group fluid type 1
+group grains type 3
+variable B equal 9*1000/7
+set group all mass 1e-6
+set type 3 density 2650
+pair_style sph/porous h 2e-3 rho0 1000 c0 3 mu 0.05 pback 0
+pair_coeff * * fluid boundary solid
+neighbor 3e-4 bin
+compute p all pair sph/porous
+run 0
+variable rh atom 1000*(1+1000*9.81*(v_H-z)/v_B)^(1/7)
+variable mg atom mass*d_eps*v_rh/(d_rhobar+(type==3))
+label it
+variable k loop 12
+set type 1 mass v_mg
+set type 2 mass v_mg
+run 0
+next k
+jump SELF it
+fix g fluid gravity 9.81 vector 0 0 -1
+fix nve fluid nve
+fix damp fluid viscous 5e-4
+compute gf grains reduce sum fz
+variable vg equal count(grains)*PI/6*(1.9e-3)^3
+variable arch equal v_vg*1000*9.81
+thermo_style custom step c_gf v_arch
+thermo_modify format float %.8g
+thermo 250
+timestep 1e-5
+run 4000
+write_dump all custom grains.dump id type z fz d_pf d_rhobar d_eps modify sort id format float %.14g
+"""
+
+
+def test_hydrostatic_with_fixed_grains_and_archimedes(tmp_path):
+    """Fixed grains (D = 1.9 mm on a 2 mm lattice, eps = 0.55) in a closed column, fluid masses
+    iterated so that rhobar/eps is the hydrostatic Tait density, c0 = 3 m/s (the SPH density
+    noise of a disordered fluid, ~1 %, times c0^2 must stay below rho g H = 200 Pa).
+    Eq. 12 and Archimedes (MODEL.md section 6): grad p = rho_f g (eq. 29 taken literally would
+    give eps rho_f g = 0.55 rho_f g) and the vertical pressure force on all grains is
+    V_total rho_f g.  Measured over 6000 steps: grain force 0.9992-1.010 of V rho g at every
+    output; layer-averaged pressure (2 mm layers, 4-16 mm) slope 1.017 rho g at 6000 steps."""
+    from conftest import parse_thermo
+    log = run_lmp(GRAIN_COLUMN, tmp_path, 1)
+    rows = parse_thermo(log)
+    rows = [r for r in rows if "c_gf" in r and r["Step"] >= 1000]
+    assert len(rows) >= 10
+    ratio = np.array([r["c_gf"] / r["v_arch"] for r in rows])
+    print("grain force / (V rho g):", ratio)
+    assert ratio.mean() == pytest.approx(1.0, abs=0.02)   # time average: the issue's 2 %
+    assert np.abs(ratio - 1).max() < 0.05                  # acoustic transients stay small
+    d = read_dump(tmp_path / "grains.dump")
+    fl = d["type"] == 1
+    z, p = d["z"][fl], d["d_pf"][fl]
+    edges = np.arange(0.004, 0.0161, 0.002)
+    zc = np.array([z[(z >= a) & (z < b)].mean() for a, b in zip(edges[:-1], edges[1:])])
+    pc = np.array([p[(z >= a) & (z < b)].mean() for a, b in zip(edges[:-1], edges[1:])])
+    slope = np.polyfit(zc, pc, 1)[0]
+    print("layer slope / (rho g):", -slope / (1000 * G))
+    assert -slope / (1000 * G) == pytest.approx(1.0, abs=0.03)
+    assert abs(-slope / (1000 * G) - 0.55) > 0.3  # clearly not the eps rho g of eq. 29

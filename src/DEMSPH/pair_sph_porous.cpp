@@ -1,16 +1,18 @@
 /* ----------------------------------------------------------------------
    DEMSPH package for LAMMPS: pair_style sph/porous (see doc/pair_sph_porous.rst)
 
-   Discrete equations (particle i fluid or boundary, j fluid/boundary, k grain):
+   Discrete equations (i, j fluid or boundary particles, k grains, a, b any of them):
      rhobar_i = sum_j m_j W_ij                       (superficial density, summation)
      eps_i    = 1 - sum_k V_k W_ik,  clamped to [epsmin, 1]
-     p_i      = B [ (rhobar_i / (eps_i rho0))^7 - 1 ],  B = c0^2 rho0 / 7
-     m_i dv_i/dt = - sum_j m_i m_j (eps_i p_i / rhobar_i^2 + eps_j p_j / rhobar_j^2 + Pi_ij) grad_i W_ij
-                   - sum_k (m_i / rhobar_i) p_i V_k grad_i W_ik
-     F_k (grain) = - sum_i (m_i / rhobar_i) p_i V_k grad_k W_ki   (= -V_k grad p, buoyancy)
-   The first sum discretises -grad(eps p) / rhobar conservatively; the second adds
-   p grad(eps) / rhobar, so that the fluid feels -(eps/rhobar) grad p = -(1/rho_f) grad p
-   (eq. 12), and its exact pairwise reaction is the pressure force -V grad p on the grains.
+     p_i      = B [ (rhobar_i / (eps_i rho0))^7 - 1 ] + pback,  B = c0^2 rho0 / 7
+     p_k      = sum_j omega_j p_j W_kj / sum_j omega_j W_kj  (pressure at a grain, Shepard)
+     omega_i  = eps_i m_i / rhobar_i (fluid volume),  omega_k = V_k (grain volume)
+     F_a      = - sum_b omega_a omega_b (p_a + p_b) grad_a W_ab   (all pairs a, b)
+                - sum_j m_i m_j Pi_ij grad_i W_ij                  (fluid pairs, viscosity)
+   Since sum_b omega_b W_ab = eps + (1 - eps) = 1 (partition of unity over both phases),
+   F_a ~ -omega_a grad p: the fluid accelerates with -(1/rho_f) grad p (eq. 12), a grain feels
+   -V grad p (Archimedes), every pair is antisymmetric (total momentum exact), and a uniform
+   pressure cancels up to the partition-of-unity error of the particle distribution.
 ------------------------------------------------------------------------- */
 
 #include "pair_sph_porous.h"
@@ -209,9 +211,9 @@ void PairSPHPorous::init_style()
 double PairSPHPorous::init_one(int i, int j)
 {
   const int ri = role[i], rj = role[j];
-  const bool interact = (ri == FLUID || ri == BOUNDARY || rj == FLUID || rj == BOUNDARY) &&
-      ri != NONE && rj != NONE;
-  return interact ? kernel.cut : 0.0;
+  // grain-grain pairs too: the pressure force of the mixture volume form runs over all
+  // particles that carry volume (fluid, boundary and grains)
+  return (ri != NONE && rj != NONE) ? kernel.cut : 0.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -311,7 +313,35 @@ void PairSPHPorous::compute(int eflag, int vflag)
   }
   comm->forward_comm(this);
 
+  // fluid volume omega of a fluid/boundary particle (eps m / rhobar), grain volume of a grain
+  auto omega = [&](int k, int r) { return (r == SOLID) ? volume(k) : eps[k] * rmass[k] / rho[k]; };
+
+  // pass 1b: pressure at the grain centres, Shepard-interpolated from the fluid
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    if (role[type[i]] != SOLID) continue;
+    double num = 0.0, den = 0.0;
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int rj = role[type[j]];
+      if (rj != FLUID && rj != BOUNDARY) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cutsq_k) continue;
+      const double wv = omega(j, rj) * kernel.w(sqrt(rsq));
+      num += wv * pf[j];
+      den += wv;
+    }
+    pf[i] = (den > 0.0) ? num / den : 0.0;
+  }
+  comm->forward_comm(this);
+
   // pass 2: forces (full list: each rank computes the force on its own atoms only)
+  //   pressure, all pairs of fluid, boundary and grain particles (mixture volume form):
+  //     F_a = - sum_b omega_a omega_b (p_a + p_b) grad_a W_ab
+  //   viscosity, fluid/boundary pairs:  F_i = - sum_j m_i m_j Pi_ij grad_i W_ij
   const double eta2 = 0.01 * h * h;
   double vmax2 = 0.0;
   for (int ii = 0; ii < inum; ii++) {
@@ -322,52 +352,30 @@ void PairSPHPorous::compute(int eflag, int vflag)
     const int jnum = numneigh[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
     if (ri == FLUID) vmax2 = MAX(vmax2, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
-
-    if (ri == FLUID || ri == BOUNDARY) {
-      const double pi_term = eps[i] * pf[i] / (rho[i] * rho[i]);
-      const double pi_over_rho = pf[i] / rho[i];
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const int rj = role[type[j]];
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cutsq_k || rsq == 0.0) continue;
-        double w, fdw;
-        kernel.w_and_grad(sqrt(rsq), w, fdw);    // grad_i W_ij = (dx, dy, dz) fdw
-        double s;
-        if (rj == FLUID || rj == BOUNDARY) {
-          const double vdx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
-              (v[i][2] - v[j][2]) * dz;
-          double visc = 0.0;
-          if (lambda > 0.0 && (visc_all || vdx < 0.0)) {
-            const double phi = h * vdx / (rsq + eta2);
-            visc = -lambda * c0 * phi / (0.5 * (rho[i] + rho[j]));
-          }
-          s = -rmass[i] * rmass[j] * (pi_term + eps[j] * pf[j] / (rho[j] * rho[j]) + visc) * fdw;
-        } else if (rj == SOLID) {
-          s = -rmass[i] * pi_over_rho * volume(j) * fdw;
-        } else
-          continue;
-        fx += s * dx;
-        fy += s * dy;
-        fz += s * dz;
+    const bool ifluid = (ri == FLUID || ri == BOUNDARY);
+    const double wi = omega(i, ri);
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int rj = role[type[j]];
+      if (rj == NONE) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cutsq_k || rsq == 0.0) continue;
+      double w, fdw;
+      kernel.w_and_grad(sqrt(rsq), w, fdw);    // grad_i W_ij = (dx, dy, dz) fdw
+      double s = -wi * omega(j, rj) * (pf[i] + pf[j]) * fdw;
+      if (ifluid && (rj == FLUID || rj == BOUNDARY) && lambda > 0.0) {
+        const double vdx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
+            (v[i][2] - v[j][2]) * dz;
+        if (visc_all || vdx < 0.0) {
+          const double phi = h * vdx / (rsq + eta2);
+          const double visc = -lambda * c0 * phi / (0.5 * (rho[i] + rho[j]));
+          s -= rmass[i] * rmass[j] * visc * fdw;
+        }
       }
-    } else if (ri == SOLID) {
-      const double vi = volume(i);
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const int rj = role[type[j]];
-        if (rj != FLUID && rj != BOUNDARY) continue;
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cutsq_k || rsq == 0.0) continue;
-        double w, fdw;
-        kernel.w_and_grad(sqrt(rsq), w, fdw);
-        const double s = -(rmass[j] / rho[j]) * pf[j] * vi * fdw;
-        fx += s * dx;
-        fy += s * dy;
-        fz += s * dz;
-      }
+      fx += s * dx;
+      fy += s * dy;
+      fz += s * dz;
     }
     f[i][0] += fx;
     f[i][1] += fy;
