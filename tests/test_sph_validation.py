@@ -193,3 +193,28 @@ def test_hydrostatic_with_fixed_grains_and_archimedes(tmp_path):
     print("layer slope / (rho g):", -slope / (1000 * G))
     assert -slope / (1000 * G) == pytest.approx(1.0, abs=0.03)
     assert abs(-slope / (1000 * G) - 0.55) > 0.3  # clearly not the eps rho g of eq. 29
+
+
+def test_poiseuille_error_decreases_with_resolution():
+    """Poiseuille flow at dx = 1, 0.667, 0.5 mm (h = 2 dx, 0.05 s from the analytic profile,
+    bench/sph_convergence.py's case): the rms error against u = F z (H - z) / (2 nu) must fall
+    at every refinement, at first order at least (the no-slip plane of fixed wall particles
+    sits about 0.7 dx behind the wall).  Measured at 0.05 s: 0.245, 0.168, 0.129 (order 0.93);
+    at 0.1 s (bench): 0.282, 0.188, 0.142 (order 0.99)."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    import sph_convergence as sc
+    errs = []
+    for dx in (1.0e-3, 0.667e-3, 0.5e-3):
+        F, mu, H = 2.0, 0.5, 10e-3
+        nu = mu / 1000.0
+        d, _, _, _ = sc.case(sc.POIS, dx, H, 0.05, F=F, mu=mu, nu=nu)
+        f = d["type"] == 1
+        z, u = d["z"][f], d["vx"][f]
+        ua = F * z * (H - z) / (2 * nu)
+        errs.append(np.sqrt(np.mean((u - ua) ** 2)) / (F * H * H / (8 * nu)))
+    print("Poiseuille rms errors:", errs)
+    assert errs[0] > errs[1] > errs[2]
+    order = np.polyfit(np.log([1.0, 0.667, 0.5]), np.log(errs), 1)[0]
+    assert order > 0.8
