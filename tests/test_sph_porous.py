@@ -223,3 +223,59 @@ write_dump all custom cont.dump id x y z vx vy vz fx fy fz d_pf d_eps modify sor
     for k in ("x", "y", "z", "vx", "vy", "vz"):
         np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-14 * max(np.abs(ref[k]).max(), 1e-30))
     np.testing.assert_allclose(out["d_pf"], ref["d_pf"], rtol=1e-10, atol=1e-8)
+
+
+HYBRID = """
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+comm_modify vel yes
+fix cl all property/atom d2_clump 4 ghost yes
+region box block 0 0.016 0 0.016 0 0.016
+create_box 2 box
+lattice sc 1.0e-3 origin 0.5 0.5 0.5
+create_atoms 1 box
+create_atoms 2 single 0.0080 0.0080 0.0080 units box
+create_atoms 2 single 0.0080 0.0080 0.01335 units box
+reset_atoms id sort yes
+group grains type 2
+set type 1 diameter 1e-4
+variable m atom 1e-6*(1+0.002*sin(id*12.9898))
+set type 1 mass v_m
+set_clump grains diameter 4.5e-3 overlap 0.8 axis 0 0 1 material khalili2024.demsph grain
+{pair}
+neighbor 0.3e-3 bin
+run 0
+write_dump all custom forces.dump id fx fy fz tqx tqy tqz modify sort id format float %.17g
+"""
+
+
+def test_hybrid_overlay_with_granular_clump_adds_the_two_styles(tmp_path):
+    """pair_style hybrid/overlay granular/clump + sph/porous (contact cutoff 5.4 mm by size,
+    SPH support 2h = 3 mm) on two touching clumps in a fluid with a perturbed density: the
+    forces and torques of the hybrid run equal the sum of the runs with each sub-style alone
+    (to round-off), so each sub-style gets its own complete neighbour list."""
+    sph = "sph/porous h 1.5e-3 rho0 1000 c0 10 mu 1e-3"
+    runs = {
+        "both": f"pair_style hybrid/overlay granular/clump {sph}\n"
+                "pair_coeff * * granular/clump file khalili2024.demsph NULL grain\n"
+                "pair_coeff * * sph/porous fluid solid\n",
+        "contact": "pair_style hybrid/overlay granular/clump zero 1e-3\n"
+                   "pair_coeff * * granular/clump file khalili2024.demsph NULL grain\n"
+                   "pair_coeff * * zero\n",
+        "sph": f"pair_style {sph}\npair_coeff * * fluid solid\n",
+    }
+    out = {}
+    for k, pair in runs.items():
+        wd = tmp_path / k
+        wd.mkdir()
+        run_lmp(HYBRID.format(pair=pair), wd, 1)
+        out[k] = read_dump(wd / "forces.dump")
+    for key in ("fx", "fy", "fz", "tqx", "tqy", "tqz"):
+        total = out["contact"][key] + out["sph"][key]
+        scale = np.abs(total).max()
+        np.testing.assert_allclose(out["both"][key], total, rtol=0, atol=1e-12 * scale)
+    # both parts are really present: a contact force between the clumps and fluid forces
+    assert np.abs(out["contact"]["fz"]).max() > 1.0
+    assert np.abs(out["sph"]["fx"]).max() > 0.0
