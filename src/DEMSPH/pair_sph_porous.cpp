@@ -250,8 +250,6 @@ void PairSPHPorous::compute(int eflag, int vflag)
   double **f = atom->f;
   double *rmass = atom->rmass;
   int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
   double *rho = atom->dvector[idx_rho];
   double *eps = atom->dvector[idx_eps];
   double *pf = atom->dvector[idx_p];
@@ -393,7 +391,6 @@ void PairSPHPorous::compute(int eflag, int vflag)
                      "(density variations above 1 %)", all, 0.1 * c0);
     vmax_seen = MAX(vmax_seen, all);
   }
-  (void) nall;
 }
 
 /* ---------------------------------------------------------------------- */
