@@ -125,7 +125,9 @@ def test_total_momentum_of_fluid_and_grains_is_conserved(tmp_path):
     rows = parse_thermo(log)
     P = np.array([[r["v_px"], r["v_py"], r["v_pz"]] for r in rows])
     ke = np.array([r["KinEng"] for r in rows])
-    scale = np.sqrt(2 * ke[0] * 1e-6 * 1728)  # |m v| scale of one fluid particle times N
+    # momentum scale: sqrt(2 KE M_fluid) with M_fluid = 1728 particles x 1e-6 kg, i.e. the
+    # magnitude of the total momentum if all kinetic energy moved the fluid one way
+    scale = np.sqrt(2 * ke[0] * 1e-6 * 1728)
     assert np.abs(P - P[0]).max() < 1e-12 * scale
     assert abs(ke[-1] - ke[0]) > 1e-3 * ke[0], "forces must act (kinetic energy changes)"
     d = read_dump(tmp_path / "final.dump")
@@ -135,7 +137,8 @@ def test_total_momentum_of_fluid_and_grains_is_conserved(tmp_path):
 @pytest.mark.parametrize("nprocs", [2, 4])
 def test_ranks_give_same_result(tmp_path, nprocs):
     """Same input on 1 and N ranks: the fluid is not chaotic over 200 steps, so the results
-    agree to round-off amplified mildly (measured: 1e-15 relative)."""
+    agree to round-off.  Measured (2 and 4 ranks): positions 2e-17 m, forces 5e-14 of the
+    largest force, pressures 2e-13 relative; the tolerances are 1e-15 m, 1e-9 and 1e-10."""
     (tmp_path / "np1").mkdir()
     (tmp_path / "npn").mkdir()
     run_lmp(MOMENTUM, tmp_path / "np1", 1)
