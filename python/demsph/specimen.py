@@ -93,6 +93,73 @@ def write_specimen(path, clumps, nodes, info, margin=1.5):
     return info
 
 
+def sph_particles(R, H0, dx, layers=3, zbot=0.0):
+    """Pore-fluid and ghost boundary particles of an SPH specimen (fix membrane/wall boundary).
+
+    Particles on concentric rings about the axis: ring j at radius (j + 1/2) dr with
+    round(2 pi r / dx) points (dr = R / round(R / dx)), in planes (i + 1/2) dz apart
+    (dz = H0 / round(H0 / dx)).  The fluid fills the cylinder of radius R (the inner face of
+    the membrane) between the platens z = zbot and zbot + H0; the boundary particles are
+    `layers` more rings outside it (radii R + (k + 1/2) dr, between the platens) and
+    `layers` planes beyond each platen over the disc of radius R + layers dr (closing the
+    corners), so every fluid particle is dr or dz from its nearest wall particle.  Each
+    particle carries the volume of its cell, 2 pi r dr dz / n (its mass is rho0 times that:
+    the fluid starts at the density rho0 everywhere).  With pair sph/porous ``wall
+    extrapolate``, layers of total thickness 2h suffice.
+    Returns (fluid (nf, 3), fluid cell volumes (nf,), boundary (nb, 3), boundary volumes (nb,))."""
+    if dx <= 0 or layers < 1 or R <= 0 or H0 <= 0:
+        raise ValueError(f"need R, H0, dx > 0 and layers >= 1, got {R}, {H0}, {dx}, {layers}")
+    nr = max(1, int(round(R / dx)))
+    dr = R / nr
+    nz = max(1, int(round(H0 / dx)))
+    dz = H0 / nz
+
+    def rings(j0, j1):
+        pts, vol = [], []
+        for j in range(j0, j1):
+            r = (j + 0.5) * dr
+            n = max(3, int(round(2 * np.pi * r / dx)))
+            th = 2 * np.pi * (np.arange(n) + 0.5 * (j % 2)) / n
+            pts.append(np.column_stack([r * np.cos(th), r * np.sin(th)]))
+            vol.append(np.full(n, 2 * np.pi * r * dr * dz / n))
+        return np.vstack(pts), np.concatenate(vol)
+
+    inner, vin = rings(0, nr)
+    outer, vout = rings(nr, nr + layers)
+    disc, vdisc = rings(0, nr + layers)
+    zs = zbot + (np.arange(nz) + 0.5) * dz
+    fl = np.vstack([np.column_stack([inner, np.full(len(inner), z)]) for z in zs])
+    vf = np.tile(vin, nz)
+    bd = [np.column_stack([outer, np.full(len(outer), z)]) for z in zs]
+    vb = [np.tile(vout, nz)]
+    for k in range(layers):
+        for z in (zbot - (k + 0.5) * dz, zbot + H0 + (k + 0.5) * dz):
+            bd.append(np.column_stack([disc, np.full(len(disc), z)]))
+            vb.append(vdisc)
+    return fl, vf, np.vstack(bd), np.concatenate(vb)
+
+
+def write_sph_particles(path, fluid, vfluid, boundary, vboundary, rho0=1000.0, types=(3, 4),
+                        diameter=1e-4):
+    """A data file of the fluid and boundary particles of sph_particles(), for
+    ``read_data FILE add append`` (atom_style sphere; the mass of a particle is rho0 times
+    its cell volume, written as the density of a sphere of the given diameter)."""
+    pts = np.vstack([fluid, boundary])
+    mass = rho0 * np.concatenate([vfluid, vboundary])
+    dens = mass / (np.pi / 6 * diameter**3)
+    lo, hi = pts.min(axis=0) - diameter, pts.max(axis=0) + diameter
+    with open(path, "w") as fp:
+        fp.write(f"LAMMPS data file: SPH fluid ({len(fluid)}) and boundary ({len(boundary)}) particles "
+                 f"from demsph.specimen\n\n{len(pts)} atoms\n{max(types)} atom types\n\n")
+        for a, l, h in zip("xyz", lo, hi):
+            fp.write(f"{l:.12g} {h:.12g} {a}lo {a}hi\n")
+        fp.write("\nAtoms # sphere\n\n")
+        for k, x in enumerate(pts):
+            t = types[0] if k < len(fluid) else types[1]
+            fp.write(f"{k + 1} {t} {diameter:.12g} {dens[k]:.12g} {x[0]:.12g} {x[1]:.12g} {x[2]:.12g}\n")
+    return len(fluid), len(boundary)
+
+
 def _parser():
     p = argparse.ArgumentParser(prog="python -m demsph.specimen", description=__doc__.split("\n\n")[0])
     p.add_argument("--n", type=int, default=200, help="number of clumps (200)")

@@ -37,7 +37,11 @@
 #include "error.h"
 #include "group.h"
 #include "input.h"
+#include "force.h"
 #include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "pair_sph_porous.h"
 #include "update.h"
 #include "variable.h"
 
@@ -81,6 +85,11 @@ FixMembraneWall::FixMembraneWall(LAMMPS *lmp, int narg, char **arg) :
   mx_stamp = geo_stamp = sums_stamp = -1;
   idx_cl = -1;
   grain_volume = 0.0;
+  bgroup = -1;
+  bbit = 0;
+  anchor = nullptr;
+  nboundary = 0;
+  bmax_offset = 0.0;
 
   int have_grid = 0, have_axis = 0, have_platens = 0, have_mat = 0;
   int iarg = 3;
@@ -167,6 +176,12 @@ FixMembraneWall::FixMembraneWall(LAMMPS *lmp, int narg, char **arg) :
       else if (strcmp(arg[iarg + 1], "fixed") == 0) rest_follow = 0;
       else error->all(FLERR, "Illegal fix membrane/wall rest {}: must be follow or fixed", arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(kw, "boundary") == 0) {
+      need(1);
+      bgroup = group->find(arg[iarg + 1]);
+      if (bgroup < 0) error->all(FLERR, "Fix membrane/wall boundary: group {} does not exist", arg[iarg + 1]);
+      bbit = group->bitmask[bgroup];
+      iarg += 2;
     } else if (strcmp(kw, "check") == 0) {
       need(1);
       check_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
@@ -194,16 +209,39 @@ FixMembraneWall::FixMembraneWall(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   dynamic_group_allow = 0;
   mx.assign(3 * (size_t) nrow * ncol, 0.0);
+
+  if (bgroup >= 0) {
+    if (bgroup == igroup || bgroup == grain_group)
+      error->all(FLERR, "Fix membrane/wall boundary: group {} must differ from the membrane and grains groups",
+                 group->names[bgroup]);
+    comm_forward = 6;
+    restart_peratom = 1;
+    create_attribute = 1;
+    peratom_flag = 1;    // f_ID[1..4]: the anchors (dump, tests)
+    size_peratom_cols = 4;
+    peratom_freq = 1;
+    FixMembraneWall::grow_arrays(atom->nmax);
+    atom->add_callback(Atom::GROW);
+    atom->add_callback(Atom::RESTART);
+    for (int i = 0; i < atom->nlocal; i++) FixMembraneWall::set_arrays(i);
+  }
 }
 
 FixMembraneWall::~FixMembraneWall()
 {
   delete[] pvar;
+  if (bgroup >= 0) {
+    atom->delete_callback(id, Atom::GROW);
+    atom->delete_callback(id, Atom::RESTART);
+  }
+  memory->destroy(anchor);
 }
 
 int FixMembraneWall::setmask()
 {
-  return POST_INTEGRATE | POST_FORCE;
+  int mask = POST_INTEGRATE | POST_FORCE;
+  if (bgroup >= 0) mask |= PRE_FORCE;
+  return mask;
 }
 
 /* ----------------------------------------------------------------------
@@ -345,6 +383,8 @@ void FixMembraneWall::init()
   rm = r2all[1];
   double mall;
   MPI_Allreduce(&mmin, &mall, 1, MPI_DOUBLE, MPI_MIN, world);
+
+  if (bgroup >= 0) init_boundary();
 
   // time step of the spring net: omega_max = 2 sqrt(2 k / m) (square grid, 4 neighbours);
   // explicit integration needs dt < 2 / omega_max, the guard keeps a factor 2
@@ -802,4 +842,315 @@ void FixMembraneWall::restart(char *buf)
   rest_follow = (int) list[12];
   const int nl = (int) list[13];
   ltrow.assign(list + 14, list + 14 + nl);
+}
+
+/* ======================================================================
+   ghost SPH boundary particles (keyword boundary GROUP)
+
+   Each atom of the group follows one membrane node or one platen.  At the first setup it
+   is attached: below the bottom / above the top platen to that platen (offset o1 = z -
+   z_platen; x, y are kept), else to the nearest membrane node k, with the offset d = x - x_k
+   in the node's frame (e_n, e_t, e_b): e_n the outward normal of the grid (as in post_force),
+   e_t along the ring, e_b = e_n x e_t.  Before every force computation (pre_force, after the
+   positions of the step are known and communicated):
+     x = x_k + o1 e_n + o2 e_t + o3 e_b,  v = v_k         (membrane)
+     z = z_platen + o1,  v = (0, 0, v_platen)           (platens)
+   and a forward communication sends x, v of the boundary atoms to their ghost copies.  The
+   anchors migrate with the atoms and are kept in restart files.
+   ====================================================================== */
+
+// the frame of a grid node from its left, right, lower and upper neighbours
+static bool node_frame(const double *xl, const double *xr, const double *xd, const double *xu, double e[3][3])
+{
+  const double tt[3] = {xr[0] - xl[0], xr[1] - xl[1], xr[2] - xl[2]};
+  const double tz[3] = {xu[0] - xd[0], xu[1] - xd[1], xu[2] - xd[2]};
+  double n[3] = {tt[1] * tz[2] - tt[2] * tz[1], tt[2] * tz[0] - tt[0] * tz[2], tt[0] * tz[1] - tt[1] * tz[0]};
+  const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  const double lt = sqrt(tt[0] * tt[0] + tt[1] * tt[1] + tt[2] * tt[2]);
+  if (nn <= 0.0 || lt <= 0.0) return false;
+  for (int d = 0; d < 3; d++) {
+    e[0][d] = n[d] / nn;
+    e[1][d] = tt[d] / lt;    // n is normal to tt: e_t is a unit vector normal to e_n
+  }
+  e[2][0] = e[0][1] * e[1][2] - e[0][2] * e[1][1];
+  e[2][1] = e[0][2] * e[1][0] - e[0][0] * e[1][2];
+  e[2][2] = e[0][0] * e[1][1] - e[0][1] * e[1][0];
+  return true;
+}
+
+void FixMembraneWall::init_boundary()
+{
+  // the boundary particles are SPH boundary particles of pair sph/porous
+  auto *sph = dynamic_cast<PairSPHPorous *>(force->pair_match("sph/porous", 1));
+  if (!sph)
+    error->all(FLERR, "Fix membrane/wall boundary {} needs pair_style sph/porous (alone or in hybrid/overlay)",
+               group->names[bgroup]);
+  int dim;
+  const int *role = (const int *) sph->extract("role", dim);
+  int nb = 0, badrole = 0, overlap = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & bbit)) continue;
+    nb++;
+    if (role[atom->type[i]] != PairSPHPorous::BOUNDARY) badrole = MAX(badrole, atom->type[i]);
+    if (atom->mask[i] & (groupbit | grain_bit)) overlap++;
+  }
+  int loc[3] = {nb, badrole, overlap}, all[3];
+  MPI_Allreduce(loc, all, 1, MPI_INT, MPI_SUM, world);
+  MPI_Allreduce(loc + 1, all + 1, 1, MPI_INT, MPI_MAX, world);
+  MPI_Allreduce(loc + 2, all + 2, 1, MPI_INT, MPI_SUM, world);
+  nboundary = all[0];
+  if (all[1])
+    error->all(FLERR, "Fix membrane/wall boundary {}: atom type {} is not a boundary type of pair sph/porous",
+               group->names[bgroup], all[1]);
+  if (all[2])
+    error->all(FLERR, "Fix membrane/wall boundary {}: {} atoms are also membrane or grain atoms",
+               group->names[bgroup], all[2]);
+  if (nboundary == 0 && comm->me == 0)
+    error->warning(FLERR, "Fix membrane/wall boundary group {} is empty", group->names[bgroup]);
+  // the fix moves them: no integrator may move them too
+  for (auto &f : modify->get_fix_list()) {
+    if (f == this || !f->time_integrate) continue;
+    int n = 0, nall = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & bbit) && (atom->mask[i] & f->groupbit)) n++;
+    MPI_Allreduce(&n, &nall, 1, MPI_INT, MPI_SUM, world);
+    if (nall)
+      error->all(FLERR, "Fix membrane/wall boundary {}: fix {} integrates {} of its atoms; fix membrane/wall "
+                 "moves them (leave them out of the integrator's group)", group->names[bgroup], f->id, nall);
+  }
+}
+
+void FixMembraneWall::attach_boundary()
+{
+  int n = 0, nall = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & bbit) && anchor[i][0] == 0.0) n++;
+  MPI_Allreduce(&n, &nall, 1, MPI_INT, MPI_SUM, world);
+  if (nall == 0) return;
+  gather();
+  std::vector<double> rz(nrow, 0.0);
+  for (int r = 0; r < nrow; r++)
+    for (int c = 0; c < ncol; c++) rz[r] += mx[3 * ((size_t) r * ncol + c) + 2] / ncol;
+  auto node = [&](int r, int c) { return &mx[3 * ((size_t) r * ncol + ((c % ncol + ncol) % ncol))]; };
+  double dmax = 0.0;
+  int nfail = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & bbit) || anchor[i][0] != 0.0) continue;
+    double xi[3];
+    domain->unmap(atom->x[i], atom->image[i], xi);
+    if (xi[2] < zbot || xi[2] > ztop) {
+      const bool top = xi[2] > ztop;
+      anchor[i][0] = top ? -2.0 : -1.0;
+      anchor[i][1] = xi[2] - (top ? ztop : zbot);
+      anchor[i][2] = anchor[i][3] = 0.0;
+      continue;
+    }
+    int r0 = 0;
+    for (int r = 1; r < nrow; r++)
+      if (fabs(rz[r] - xi[2]) < fabs(rz[r0] - xi[2])) r0 = r;
+    int best = -1;
+    double d2best = 1.0e300;
+    for (int r = MAX(0, r0 - 3); r <= MIN(nrow - 1, r0 + 3); r++)
+      for (int c = 0; c < ncol; c++) {
+        const double *m = node(r, c);
+        const double d2 = (xi[0] - m[0]) * (xi[0] - m[0]) + (xi[1] - m[1]) * (xi[1] - m[1]) +
+            (xi[2] - m[2]) * (xi[2] - m[2]);
+        if (d2 < d2best) {
+          d2best = d2;
+          best = r * ncol + c;
+        }
+      }
+    const int r = best / ncol, c = best % ncol;
+    double e[3][3];
+    if (!node_frame(node(r, c - 1), node(r, c + 1), node(r > 0 ? r - 1 : r, c), node(r < nrow - 1 ? r + 1 : r, c), e)) {
+      nfail++;
+      continue;
+    }
+    const double *m = node(r, c);
+    const double d[3] = {xi[0] - m[0], xi[1] - m[1], xi[2] - m[2]};
+    anchor[i][0] = (double) (first + best);
+    for (int k = 0; k < 3; k++) anchor[i][1 + k] = d[0] * e[k][0] + d[1] * e[k][1] + d[2] * e[k][2];
+    dmax = MAX(dmax, sqrt(d2best));
+  }
+  int fall = 0;
+  MPI_Allreduce(&nfail, &fall, 1, MPI_INT, MPI_SUM, world);
+  if (fall) error->all(FLERR, "Fix membrane/wall boundary: {} atoms found a degenerate membrane node", fall);
+  MPI_Allreduce(&dmax, &bmax_offset, 1, MPI_DOUBLE, MPI_MAX, world);
+  // a boundary atom needs its node and the node's grid neighbours among its rank's atoms
+  local_sums();
+  double spacing = 0.0;
+  for (int r = 0; r < nrow; r++) spacing = MAX(spacing, sums[r] / ncol);
+  for (int r = 0; r + 1 < nrow; r++) spacing = MAX(spacing, sums[nrow + r] / ncol);
+  const double need = bmax_offset + 1.5 * spacing;
+  const double cut = MAX(comm->cutghostuser, neighbor->cutneighmax);
+  if (comm->nprocs > 1 && need > cut)
+    error->all(FLERR, "Fix membrane/wall boundary: atoms up to {:.6g} from their membrane node need a ghost "
+               "cutoff of at least {:.6g} (now {:.6g}): use comm_modify cutoff", bmax_offset, need, cut);
+}
+
+void FixMembraneWall::place_boundary()
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & bbit)) continue;
+    const double code = anchor[i][0];
+    if (code < 0.0) {
+      const bool top = code < -1.5;
+      x[i][2] = (top ? ztop : zbot) + anchor[i][1];
+      v[i][0] = v[i][1] = 0.0;
+      v[i][2] = top ? vtop : 0.0;
+      continue;
+    }
+    const tagint t = (tagint) code;
+    const int k = grid_index(t);
+    if (k < 0) error->one(FLERR, "Fix membrane/wall boundary atom {} is not attached", atom->tag[i]);
+    const int row = k / ncol, col = k % ncol;
+    const tagint base = first + (tagint) row * ncol;
+    const tagint tn[5] = {t, base + (col + ncol - 1) % ncol, base + (col + 1) % ncol,
+                          (row > 0) ? t - ncol : t, (row < nrow - 1) ? t + ncol : t};
+    int j[5];
+    for (int q = 0; q < 5; q++) {
+      j[q] = atom->map(tn[q]);
+      if (j[q] < 0)
+        error->one(FLERR, "Fix membrane/wall: membrane atom {} (followed by boundary atom {}) is not on this "
+                   "rank or its ghosts: increase comm_modify cutoff", tn[q], atom->tag[i]);
+      j[q] = domain->closest_image(i, j[q]);
+    }
+    double e[3][3];
+    if (!node_frame(x[j[1]], x[j[2]], x[j[3]], x[j[4]], e))
+      error->one(FLERR, "Fix membrane/wall: degenerate membrane node {}", t);
+    for (int d = 0; d < 3; d++) {
+      x[i][d] = x[j[0]][d] + anchor[i][1] * e[0][d] + anchor[i][2] * e[1][d] + anchor[i][3] * e[2][d];
+      v[i][d] = v[j[0]][d];
+    }
+  }
+  comm->forward_comm(this);
+}
+
+void FixMembraneWall::setup_pre_force(int)
+{
+  attach_boundary();
+  place_boundary();
+}
+
+void FixMembraneWall::pre_force(int)
+{
+  place_boundary();
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixMembraneWall::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, int *pbc)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  int *mask = atom->mask;
+  double dx = 0.0, dy = 0.0, dz = 0.0;
+  if (pbc_flag) {
+    if (domain->triclinic == 0) {
+      dx = pbc[0] * domain->xprd;
+      dy = pbc[1] * domain->yprd;
+      dz = pbc[2] * domain->zprd;
+    } else {
+      dx = pbc[0] * domain->xprd + pbc[5] * domain->xy + pbc[4] * domain->xz;
+      dy = pbc[1] * domain->yprd + pbc[3] * domain->yz;
+      dz = pbc[2] * domain->zprd;
+    }
+  }
+  // only the boundary atoms (the receiver knows them by their mask, a border quantity)
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    if (!(mask[j] & bbit)) continue;
+    buf[m++] = x[j][0] + dx;
+    buf[m++] = x[j][1] + dy;
+    buf[m++] = x[j][2] + dz;
+    buf[m++] = v[j][0];
+    buf[m++] = v[j][1];
+    buf[m++] = v[j][2];
+  }
+  return m;
+}
+
+void FixMembraneWall::unpack_forward_comm(int n, int first_atom, double *buf)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  int *mask = atom->mask;
+  int m = 0;
+  for (int i = first_atom; i < first_atom + n; i++) {
+    if (!(mask[i] & bbit)) continue;
+    x[i][0] = buf[m++];
+    x[i][1] = buf[m++];
+    x[i][2] = buf[m++];
+    v[i][0] = buf[m++];
+    v[i][1] = buf[m++];
+    v[i][2] = buf[m++];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixMembraneWall::grow_arrays(int nmax)
+{
+  memory->grow(anchor, nmax, 4, "membrane/wall:anchor");
+  array_atom = anchor;
+}
+
+void FixMembraneWall::copy_arrays(int i, int j, int)
+{
+  for (int k = 0; k < 4; k++) anchor[j][k] = anchor[i][k];
+}
+
+void FixMembraneWall::set_arrays(int i)
+{
+  for (int k = 0; k < 4; k++) anchor[i][k] = 0.0;
+}
+
+int FixMembraneWall::pack_exchange(int i, double *buf)
+{
+  for (int k = 0; k < 4; k++) buf[k] = anchor[i][k];
+  return 4;
+}
+
+int FixMembraneWall::unpack_exchange(int nlocal, double *buf)
+{
+  for (int k = 0; k < 4; k++) anchor[nlocal][k] = buf[k];
+  return 4;
+}
+
+int FixMembraneWall::pack_restart(int i, double *buf)
+{
+  // the first value is the count of values of this fix, itself included
+  buf[0] = 5;
+  for (int k = 0; k < 4; k++) buf[1 + k] = anchor[i][k];
+  return 5;
+}
+
+void FixMembraneWall::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  for (int k = 0; k < 4; k++) anchor[nlocal][k] = extra[nlocal][m++];
+}
+
+int FixMembraneWall::size_restart(int)
+{
+  return 5;
+}
+
+int FixMembraneWall::maxsize_restart()
+{
+  return 5;
+}
+
+double FixMembraneWall::memory_usage()
+{
+  double bytes = (double) mx.size() * sizeof(double);
+  if (anchor) bytes += (double) atom->nmax * 4 * sizeof(double);
+  return bytes;
 }

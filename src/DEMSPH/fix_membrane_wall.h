@@ -39,6 +39,23 @@ class FixMembraneWall : public Fix {
   void write_restart(FILE *) override;
   void restart(char *) override;
 
+  // ghost SPH boundary particles (keyword boundary): per-atom anchors with exchange and
+  // restart, their positions and velocities set before every force computation
+  void setup_pre_force(int) override;
+  void pre_force(int) override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  double memory_usage() override;
+
  protected:
   // grid: membrane atom with tag first + row * ncol + col, col counterclockwise about z
   int nrow, ncol;
@@ -84,6 +101,18 @@ class FixMembraneWall : public Fix {
 
   int idx_cl;
   double grain_volume;          // total solid volume of the grains (for the porosity)
+
+  // ghost SPH boundary particles: anchor[i] = {code, o1, o2, o3}; code 0: not attached yet,
+  // > 0: tag of the membrane node it follows, offsets (o1, o2, o3) along the node's
+  // (normal, ring tangent, binormal); -1 / -2: bottom / top platen, o1 = z - z_platen
+  int bgroup, bbit;
+  double **anchor;
+  bigint nboundary;             // boundary atoms (all ranks)
+  double bmax_offset;           // largest |offset| of a membrane-anchored atom
+
+  void init_boundary();
+  void attach_boundary();
+  void place_boundary();
 
   void gather();
   void geometry();
