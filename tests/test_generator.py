@@ -1,4 +1,5 @@
 """Tests of the clump packing generator python/demsph/clumps.py and its data files."""
+import json
 import os
 import subprocess
 import sys
@@ -235,3 +236,45 @@ set_clump all material khalili2024.demsph grain
         np.testing.assert_allclose(L.numpy.extract_atom("rmass"), 1.6387e-4, rtol=2e-4)
     finally:
         L.close()
+
+
+def test_sph_particles_fill_the_specimen_and_wrap_it():
+    """demsph.specimen.sph_particles: the fluid's cell volumes add up to pi R^2 H exactly;
+    fluid inside r < R between the platens, boundary outside (rings beyond R, or planes
+    beyond a platen over the disc to the outer ring); every fluid particle has a neighbour
+    about dx away (spacing of the ring layout), and the wall particles nearest to the
+    outermost fluid ring are one radial spacing away."""
+    from demsph.specimen import sph_particles
+    R, H, dx = 12.5e-3, 48e-3, 2e-3
+    fl, vf, bd, vb = sph_particles(R, H, dx, layers=3)
+    assert vf.sum() == pytest.approx(np.pi * R * R * H, rel=1e-12)
+    rf = np.hypot(fl[:, 0], fl[:, 1])
+    assert rf.max() < R and fl[:, 2].min() > 0 and fl[:, 2].max() < H
+    rb = np.hypot(bd[:, 0], bd[:, 1])
+    side = (bd[:, 2] > 0) & (bd[:, 2] < H)
+    assert rb[side].min() > R and np.all((bd[~side, 2] < 0) | (bd[~side, 2] > H))
+    assert rb[~side].max() == pytest.approx(R + 2.5 * R / round(R / dx), rel=1e-12)
+    # nearest-neighbour distances of a sample of fluid particles (brute force)
+    rng = np.random.default_rng(1)
+    for i in rng.choice(len(fl), 200, replace=False):
+        d = np.linalg.norm(fl - fl[i], axis=1)
+        d[i] = np.inf
+        assert 0.5 * dx < d.min() < 1.3 * dx
+    # outermost fluid ring at R - dr/2, first boundary ring at R + dr/2
+    dr = R / round(R / dx)
+    assert rf.max() == pytest.approx(R - 0.5 * dr, rel=1e-12)
+    assert rb[side].min() == pytest.approx(R + 0.5 * dr, rel=1e-12)
+    with pytest.raises(ValueError):
+        sph_particles(R, H, -1.0)
+
+
+def test_cli_writes_the_sph_particles(tmp_path):
+    """python -m demsph.specimen --sph DX writes sph.data (types 3 and 4) for read_data add append."""
+    out = subprocess.run([sys.executable, "-m", "demsph.specimen", "--n", "20", "--radius", "8e-3",
+                          "--out", str(tmp_path / "s.data"), "--sph", "2e-3", "--layers", "2",
+                          "--sph-out", str(tmp_path / "sph.data")], capture_output=True, text=True, check=True)
+    info = json.loads(out.stdout.splitlines()[0])
+    txt = (tmp_path / "sph.data").read_text().splitlines()
+    atoms = [ln.split() for ln in txt[txt.index("Atoms # sphere") + 2:] if ln.strip()]
+    types = [int(a[1]) for a in atoms]
+    assert types.count(3) == info["nfluid"] and types.count(4) == info["nboundary"] > 0

@@ -11,7 +11,9 @@ layout fix membrane/wall expects; rows and columns are about `spacing` apart.
 
 write_specimen() writes a LAMMPS data file (atom_style sphere, type 1 grains, type 2
 membrane) with a Clumps section (membrane particles are single spheres: a = 0) and
-returns the fix membrane/wall arguments in a dict.
+returns the fix membrane/wall arguments in a dict.  sph_particles() and
+write_sph_particles() add the pore fluid (type 3) and the ghost SPH boundary particles
+(type 4) of fix membrane/wall boundary, for read_data ... add append.
 
 Command line:  python -m demsph.specimen --help
 """
@@ -172,6 +174,10 @@ def _parser():
     p.add_argument("--scale", type=float, default=0.7, help="initial size / full size (0.7)")
     p.add_argument("--seed", type=int, default=2024)
     p.add_argument("--out", default="data.specimen")
+    p.add_argument("--sph", type=float, default=None, metavar="DX",
+                   help="also write SPH fluid and boundary particles of spacing DX (m) to --sph-out")
+    p.add_argument("--layers", type=int, default=3, help="boundary layers (3)")
+    p.add_argument("--sph-out", default="sph.data", help="data file for read_data ... add append")
     return p
 
 
@@ -180,6 +186,10 @@ def main(argv=None):
     clumps, nodes, info = make_specimen(a.n, a.radius, a.diameter, a.overlap, a.dm, a.spacing,
                                         a.porosity, a.scale, a.seed)
     write_specimen(a.out, clumps, nodes, info)
+    if a.sph:
+        fl, vf, bd, vb = sph_particles(a.radius, info["H0"], a.sph, layers=a.layers)
+        nf, nb = write_sph_particles(a.sph_out, fl, vf, bd, vb)
+        info.update(sph_out=a.sph_out, nfluid=nf, nboundary=nb)
     print(json.dumps(info))
     print(f"lmp -var data {a.out} -var nrow {info['nrow']} -var ncol {info['ncol']} "
           f"-var first {info['first']} -var H0 {info['H0']:.9g} -var D {info['D']:.9g} "
