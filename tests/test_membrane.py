@@ -108,7 +108,8 @@ def test_volume_of_a_barrel_shaped_membrane(tmp_path):
 
 def test_pressure_force_on_the_undeformed_membrane(tmp_path):
     """Without grains, at rest: every interior node gets -P A n with A = RC sin(2 pi/n) dz
-    (the tributary area from the central differences) along the outward radius, end rows
+    (the tributary area from the central differences) times (RC - r_m) / RC (the pressure
+    acts on the inner face of the membrane particles) along the outward radius, end rows
     half of it radially and nothing axially; springs at rest length add nothing except the
     axial pretension, which cancels on interior nodes of a straight membrane."""
     log = run_scene(tmp_path, FIX + "\nrun 0\nwrite_dump memb custom f.dump id x y z fx fy fz modify sort id format float %.17g\n")
@@ -117,7 +118,7 @@ def test_pressure_force_on_the_undeformed_membrane(tmp_path):
     fr = (d["fx"] * d["x"] + d["fy"] * d["y"]) / r
     row = (d["id"] - 1) // NCOL
     dz = H / (NROW - 1)
-    A = RC * np.sin(2 * np.pi / NCOL) * dz
+    A = RC * np.sin(2 * np.pi / NCOL) * dz * (RC - 0.5 * DM) / RC
     inner = (row > 0) & (row < NROW - 1)
     np.testing.assert_allclose(fr[inner], -50e3 * A, rtol=1e-9)
     np.testing.assert_allclose(d["fz"][inner], 0.0, atol=1e-9 * 50e3 * A)

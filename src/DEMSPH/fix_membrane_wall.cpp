@@ -6,7 +6,9 @@
    t_theta = x(row, col+1) - x(row, col-1) and t_z = x(row+1 or row, col) - x(row-1 or row, col):
      n_i = t_theta x t_z / |t_theta x t_z|   (outward: e_theta x e_z = e_r)
      A_i = |t_theta x t_z| / 4                (tributary area; half a cell at the end rows)
-     F_i = -p A_i n_i + sum_nbr k (|d| - l0) d / |d|
+     F_i = -p A_i (r_i - r_m) / r_i n_i + sum_nbr k (|d| - l0) d / |d|
+   (r_i the node's distance from the axis, r_m the particle radius: the pressure acts on the
+   specimen's boundary, the inner face of the membrane particles, whose volume is V below)
    with l0 for the ring springs the current mean spacing of the row (rest follow: no hoop
    stress from a change of radius, the membrane only keeps its nodes evenly spaced) or the
    spacing frozen by fix_modify ID rest fixed (hoop tension when the specimen bulges), and
@@ -616,18 +618,28 @@ void FixMembraneWall::post_force(int)
     if (nn > 0.0) {
       const double area = 0.25 * nn;
       const double e[3] = {n[0] / nn, n[1] / nn, n[2] / nn};
-      const double fc = f[i][0] * e[0] + f[i][1] * e[1] + f[i][2] * e[2];
-      if (row > 0 && row < nrow - 1) {
-        radial += fc;
-        area_in += area;
+      // the specimen's boundary is the inner face of the membrane particles (V = V_c - r_m
+      // A_lat): the pressure acts on the inner-face area A (r - r_m) / r, and the radial
+      // stress the grains receive is the radial component of their contact forces over the
+      // same area projected on the cylinder (the normal from the neighbours is not the
+      // contact direction: along it the contact forces also pick up the ring springs)
+      const double rx = x[i][0] - xc, ry = x[i][1] - yc, rn = sqrt(rx * rx + ry * ry);
+      const double inner = (rn > rm) ? (rn - rm) / rn : 0.0;
+      if (rn > 0.0) {
+        const double fr = (f[i][0] * rx + f[i][1] * ry) / rn;
+        const double ar = area * inner * (e[0] * rx + e[1] * ry) / rn;
+        if (row > 0 && row < nrow - 1) {
+          radial += fr;
+          area_in += ar;
+        }
+        if (4 * row >= nrow && 4 * row < 3 * nrow) {
+          radial_mid += fr;
+          area_mid += ar;
+        }
       }
-      if (4 * row >= nrow && 4 * row < 3 * nrow) {
-        radial_mid += fc;
-        area_mid += area;
-      }
-      f[i][0] -= p * area * e[0];
-      f[i][1] -= p * area * e[1];
-      f[i][2] -= p * area * e[2];
+      f[i][0] -= p * area * inner * e[0];
+      f[i][1] -= p * area * inner * e[1];
+      f[i][2] -= p * area * inner * e[2];
     }
     // relative damping: a dashpot on the velocity of the node relative to the mean of its
     // grid neighbours; it damps the membrane's own modes (ringing, wrinkles), not a uniform

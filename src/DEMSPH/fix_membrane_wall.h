@@ -85,8 +85,9 @@ class FixMembraneWall : public Fix {
 
   // per step
   double ftop, fbot;            // forces of the grains on the platens (N, >= 0 in compression)
-  double sigma_r;               // grain contact forces on the membrane along its normal per
-                                // area, rows 1 .. nrow-2 (not the rows on the platens)
+  double sigma_r;               // radial component of the grain contact forces on the membrane
+                                // per inner-face area projected on the cylinder, rows
+                                // 1 .. nrow-2 (not the rows on the platens)
   double sigma_r_mid;           // the same over the middle half of the rows
   int nescape, warned_escape;
   int ntop_contacts;            // sphere contacts with the top platen
