@@ -90,8 +90,6 @@ FixMembraneWall::FixMembraneWall(LAMMPS *lmp, int narg, char **arg) :
   bgroup = -1;
   bbit = 0;
   anchor = nullptr;
-  nboundary = 0;
-  bmax_offset = 0.0;
 
   int have_grid = 0, have_axis = 0, have_platens = 0, have_mat = 0;
   int iarg = 3;
@@ -910,14 +908,13 @@ void FixMembraneWall::init_boundary()
   MPI_Allreduce(loc, all, 1, MPI_INT, MPI_SUM, world);
   MPI_Allreduce(loc + 1, all + 1, 1, MPI_INT, MPI_MAX, world);
   MPI_Allreduce(loc + 2, all + 2, 1, MPI_INT, MPI_SUM, world);
-  nboundary = all[0];
   if (all[1])
     error->all(FLERR, "Fix membrane/wall boundary {}: atom type {} is not a boundary type of pair sph/porous",
                group->names[bgroup], all[1]);
   if (all[2])
     error->all(FLERR, "Fix membrane/wall boundary {}: {} atoms are also membrane or grain atoms",
                group->names[bgroup], all[2]);
-  if (nboundary == 0 && comm->me == 0)
+  if (all[0] == 0 && comm->me == 0)
     error->warning(FLERR, "Fix membrane/wall boundary group {} is empty", group->names[bgroup]);
   // the fix moves them: no integrator may move them too
   for (auto &f : modify->get_fix_list()) {
@@ -987,6 +984,7 @@ void FixMembraneWall::attach_boundary()
   int fall = 0;
   MPI_Allreduce(&nfail, &fall, 1, MPI_INT, MPI_SUM, world);
   if (fall) error->all(FLERR, "Fix membrane/wall boundary: {} atoms found a degenerate membrane node", fall);
+  double bmax_offset = 0.0;    // largest |offset| of a membrane-anchored atom
   MPI_Allreduce(&dmax, &bmax_offset, 1, MPI_DOUBLE, MPI_MAX, world);
   // a boundary atom needs its node and the node's grid neighbours among its rank's atoms
   local_sums();

@@ -108,8 +108,6 @@ class FixMembraneWall : public Fix {
   // (normal, ring tangent, binormal); -1 / -2: bottom / top platen, o1 = z - z_platen
   int bgroup, bbit;
   double **anchor;
-  bigint nboundary;             // boundary atoms (all ranks)
-  double bmax_offset;           // largest |offset| of a membrane-anchored atom
 
   void init_boundary();
   void attach_boundary();
