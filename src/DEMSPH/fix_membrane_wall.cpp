@@ -53,6 +53,20 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
+// the grid's normal at a node from its left, right, lower and upper neighbours:
+// t_theta = x_right - x_left, t_z = x_up - x_down, n = t_theta x t_z (unnormalised, 4 A_i
+// long); returns |n| (post_force: pressure and areas; node_frame: boundary particles)
+static double grid_normal(const double *xl, const double *xr, const double *xd, const double *xu,
+                          double tt[3], double n[3])
+{
+  const double tz[3] = {xu[0] - xd[0], xu[1] - xd[1], xu[2] - xd[2]};
+  for (int d = 0; d < 3; d++) tt[d] = xr[d] - xl[d];
+  n[0] = tt[1] * tz[2] - tt[2] * tz[1];
+  n[1] = tt[2] * tz[0] - tt[0] * tz[2];
+  n[2] = tt[0] * tz[1] - tt[1] * tz[0];
+  return sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+}
+
 /* ---------------------------------------------------------------------- */
 
 FixMembraneWall::FixMembraneWall(LAMMPS *lmp, int narg, char **arg) :
@@ -609,10 +623,8 @@ void FixMembraneWall::post_force(int)
                    "or its ghosts: increase comm_modify cutoff", tag[i]);
       nb[q] = domain->closest_image(i, nb[q]);
     }
-    const double tt[3] = {x[nb[1]][0] - x[nb[0]][0], x[nb[1]][1] - x[nb[0]][1], x[nb[1]][2] - x[nb[0]][2]};
-    const double tz[3] = {x[nb[3]][0] - x[nb[2]][0], x[nb[3]][1] - x[nb[2]][1], x[nb[3]][2] - x[nb[2]][2]};
-    const double n[3] = {tt[1] * tz[2] - tt[2] * tz[1], tt[2] * tz[0] - tt[0] * tz[2], tt[0] * tz[1] - tt[1] * tz[0]};
-    const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double tt[3], n[3];
+    const double nn = grid_normal(x[nb[0]], x[nb[1]], x[nb[2]], x[nb[3]], tt, n);
     if (nn > 0.0) {
       const double area = 0.25 * nn;
       const double e[3] = {n[0] / nn, n[1] / nn, n[2] / nn};
@@ -872,10 +884,8 @@ void FixMembraneWall::restart(char *buf)
 // the frame of a grid node from its left, right, lower and upper neighbours
 static bool node_frame(const double *xl, const double *xr, const double *xd, const double *xu, double e[3][3])
 {
-  const double tt[3] = {xr[0] - xl[0], xr[1] - xl[1], xr[2] - xl[2]};
-  const double tz[3] = {xu[0] - xd[0], xu[1] - xd[1], xu[2] - xd[2]};
-  double n[3] = {tt[1] * tz[2] - tt[2] * tz[1], tt[2] * tz[0] - tt[0] * tz[2], tt[0] * tz[1] - tt[1] * tz[0]};
-  const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  double tt[3], n[3];
+  const double nn = grid_normal(xl, xr, xd, xu, tt, n);
   const double lt = sqrt(tt[0] * tt[0] + tt[1] * tt[1] + tt[2] * tt[2]);
   if (nn <= 0.0 || lt <= 0.0) return false;
   for (int d = 0; d < 3; d++) {
