@@ -9,6 +9,7 @@
 #include "lammps.h"
 #include "version.h"
 
+#include "fix_demsph_dtguard.h"
 #include "fix_membrane_wall.h"
 #include "fix_nve_clump.h"
 #include "fix_sph_drag.h"
@@ -40,6 +41,10 @@ static Fix *membrane_wall_creator(LAMMPS *lmp, int argc, char **argv)
 static Fix *sph_drag_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixSPHDrag(lmp, argc, argv);
+}
+static Fix *dtguard_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixDEMSPHDtGuard(lmp, argc, argv);
 }
 static Command *set_clump_creator(LAMMPS *lmp)
 {
@@ -92,6 +97,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "membrane/wall";
   plugin.info = "DEMSPH flexible membrane and platens of a triaxial specimen";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &membrane_wall_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "DEMSPH/DTGUARD";
+  plugin.info = "DEMSPH internal: stable time-step limits of all DEMSPH styles";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &dtguard_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "command";

@@ -99,7 +99,6 @@ FixMembraneWall::FixMembraneWall(LAMMPS *lmp, int narg, char **arg) :
   nescape = warned_escape = 0;
   dt_limit = 0.0;
   mx_stamp = geo_stamp = sums_stamp = -1;
-  idx_cl = -1;
   grain_volume = 0.0;
   bgroup = -1;
   bbit = 0;
@@ -196,6 +195,14 @@ FixMembraneWall::FixMembraneWall(LAMMPS *lmp, int narg, char **arg) :
       if (bgroup < 0) error->all(FLERR, "Fix membrane/wall boundary: group {} does not exist", arg[iarg + 1]);
       bbit = group->bitmask[bgroup];
       iarg += 2;
+    } else if (strcmp(kw, "property") == 0) {
+      need(1);
+      geom.parse(arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(kw, "dtcheck") == 0) {
+      need(1);
+      dtlimits.mode = DEMSPH::parse_dtcheck(lmp, "fix membrane/wall", arg[iarg + 1]);
+      iarg += 2;
     } else if (strcmp(kw, "check") == 0) {
       need(1);
       check_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
@@ -249,6 +256,19 @@ FixMembraneWall::~FixMembraneWall()
     atom->delete_callback(id, Atom::RESTART);
   }
   memory->destroy(anchor);
+}
+
+void FixMembraneWall::post_constructor()
+{
+  DEMSPH::ensure_dtguard(lmp);
+}
+
+void *FixMembraneWall::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
+  if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
+  return nullptr;
 }
 
 int FixMembraneWall::setmask()
@@ -358,9 +378,8 @@ void FixMembraneWall::init()
     if (!input->variable->equalstyle(pvar_index))
       error->all(FLERR, "Fix membrane/wall: variable {} is not equal-style", pvar);
   }
-  int flag, cols;
-  idx_cl = atom->find_custom("clump", flag, cols);
-  if (idx_cl >= 0 && !(flag == 1 && cols == 4)) idx_cl = -1;
+  geom.init(lmp, true);
+  const DEMSPH::ClumpView cv = geom.view(atom);
 
   // the group must be exactly the grid's atoms; the grains must not be membrane atoms
   int nbad = 0, nmem = 0, noverlap = 0;
@@ -378,8 +397,7 @@ void FixMembraneWall::init()
       nbad++;
     if ((atom->mask[i] & grain_bit)) {
       if (inmem) noverlap++;
-      const double a = (idx_cl >= 0) ? atom->darray[idx_cl][i][3] : 0.0;
-      vg += DEMSPH::grain_volume(atom->radius[i], a);
+      vg += cv.volume(i);
     }
   }
   int loc[3] = {nbad, nmem, noverlap}, all[3];
@@ -405,10 +423,10 @@ void FixMembraneWall::init()
   dt_limit = 0.5 / sqrt(2.0 * kspring / mall);
   // the explicit dashpot needs cdamp dt / m < 2 (relative velocity, factor 2 for the mean)
   if (cdamp > 0.0) dt_limit = MIN(dt_limit, 0.5 * mall / cdamp);
-  if (update->dt > dt_limit && comm->me == 0)
-    error->warning(FLERR, "Fix membrane/wall: timestep {:.6g} exceeds the membrane spring limit {:.6g} "
-                   "(min(0.5 / sqrt(2 k / m_min), 0.5 m_min / damping), m_min = {:.6g} kg)", update->dt,
-                   dt_limit, mall);
+  dtlimits.clear();
+  dtlimits.add(dt_limit, fmt::format("membrane springs, min(0.5 / sqrt(2 k / m_min), 0.5 m_min / "
+                                     "damping) with k = {:.6g}, m_min = {:.6g} kg, damping = {:.6g}",
+                                     kspring, mall, cdamp));
 }
 
 /* ----------------------------------------------------------------------
@@ -601,9 +619,11 @@ void FixMembraneWall::post_force(int)
   tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const double p = current_pressure();
-  if (rest_follow) ring_spacing(ltrow);
+  // rest follow: the rows' current spacing; rest fixed: frozen at the first step after the
+  // switch (also when the setup did not run, e.g. fix_modify ... rest fixed; run N pre no)
+  if (rest_follow || (int) ltrow.size() != nrow) ring_spacing(ltrow);
   axial_spacing(lzrow);
-  double **cl = (idx_cl >= 0) ? atom->darray[idx_cl] : nullptr;
+  const DEMSPH::ClumpView cv = geom.view(atom);
 
   // membrane: contact force along the normal (before the fix adds its own), pressure, springs
   double radial = 0.0, area_in = 0.0, radial_mid = 0.0, area_mid = 0.0;
@@ -686,22 +706,14 @@ void FixMembraneWall::post_force(int)
   const double dt = update->dt;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & grain_bit)) continue;
-    const double a = cl ? cl[i][3] : 0.0;
-    const double R = radius[i] - a;
+    const double R = cv.sphere_radius(i);
     if (x[i][2] - radius[i] > zbot && x[i][2] + radius[i] < ztop) continue;
-    const int ns = (a > 0.0) ? 2 : 1;
+    const int ns = cv.nspheres(i);
     for (int s = 0; s < ns; s++) {
-      double r[3] = {0.0, 0.0, 0.0};
-      if (ns == 2) {
-        const double sg = s ? -a : a;
-        r[0] = sg * cl[i][0];
-        r[1] = sg * cl[i][1];
-        r[2] = sg * cl[i][2];
-      }
+      double r[3], vs[3];
+      cv.offset(i, s, r);
+      cv.point_velocity(i, r, vs);
       const double zs = x[i][2] + r[2];
-      const double vs[3] = {v[i][0] + atom->omega[i][1] * r[2] - atom->omega[i][2] * r[1],
-                            v[i][1] + atom->omega[i][2] * r[0] - atom->omega[i][0] * r[2],
-                            v[i][2] + atom->omega[i][0] * r[1] - atom->omega[i][1] * r[0]};
       for (int w = 0; w < 2; w++) {
         const double delta = w ? R - (ztop - zs) : R - (zs - zbot);
         if (delta <= 0.0) continue;

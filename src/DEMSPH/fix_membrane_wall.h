@@ -16,7 +16,9 @@ FixStyle(membrane/wall,FixMembraneWall);
 #ifndef LMP_FIX_MEMBRANE_WALL_H
 #define LMP_FIX_MEMBRANE_WALL_H
 
+#include "demsph_clump_geometry.h"
 #include "demsph_contact.h"
+#include "demsph_dtguard.h"
 #include "fix.h"
 
 #include <vector>
@@ -30,6 +32,7 @@ class FixMembraneWall : public Fix {
   FixMembraneWall(class LAMMPS *, int, char **);
   ~FixMembraneWall() override;
   int setmask() override;
+  void post_constructor() override;
   void init() override;
   void setup(int) override;
   void post_integrate() override;
@@ -55,6 +58,7 @@ class FixMembraneWall : public Fix {
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
   double memory_usage() override;
+  void *extract(const char *, int &) override;
 
  protected:
   // grid: membrane atom with tag first + row * ncol + col, col counterclockwise about z
@@ -100,7 +104,8 @@ class FixMembraneWall : public Fix {
   std::vector<double> sums;     // per-row spacings and geometry sums (local_sums)
   bigint sums_stamp;
 
-  int idx_cl;
+  DEMSPH::ClumpGeometry geom{"Fix membrane/wall"};
+  DEMSPH::DtLimits dtlimits;    // the spring net's limit, checked by fix DEMSPH_DTGUARD
   double grain_volume;          // total solid volume of the grains (for the porosity)
 
   // ghost SPH boundary particles: anchor[i] = {code, o1, o2, o3}; code 0: not attached yet,

@@ -21,6 +21,8 @@
 #include "demsph_contact.h"
 #include "error.h"
 #include "force.h"
+#include "group.h"
+#include "modify.h"
 #include "memory.h"
 #include "domain.h"
 #include "update.h"
@@ -34,13 +36,12 @@ using namespace FixConst;
 /* ---------------------------------------------------------------------- */
 
 FixNVEClump::FixNVEClump(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), clump_name(nullptr)
+    Fix(lmp, narg, arg)
 {
   alpha = 0.0;
-  clump_name = utils::strdup("clump");
-  clump_index = -1;
   jcache = nullptr;
   maxcache = 0;
+  adapt_refresh = 0;
   time_integrate = 1;
   dynamic_group_allow = 1;
   vector_flag = 1;
@@ -57,8 +58,7 @@ FixNVEClump::FixNVEClump(LAMMPS *lmp, int narg, char **arg) :
       iarg += 2;
     } else if (strcmp(arg[iarg], "property") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix nve/clump property", error);
-      delete[] clump_name;
-      clump_name = utils::strdup(arg[iarg + 1]);
+      geom.parse(arg[iarg + 1]);
       iarg += 2;
     } else
       error->all(FLERR, "Unknown fix nve/clump keyword {}", arg[iarg]);
@@ -71,7 +71,6 @@ FixNVEClump::FixNVEClump(LAMMPS *lmp, int narg, char **arg) :
 
 FixNVEClump::~FixNVEClump()
 {
-  delete[] clump_name;
   memory->destroy(jcache);
 }
 
@@ -83,12 +82,22 @@ int FixNVEClump::setmask()
 }
 
 /* ----------------------------------------------------------------------
-   per-atom cache {Ia, Ip, 1/Ia, 1/Ip, 1/m}: mass and geometry of an atom only change
-   between runs (set_clump) and its index only at re-neighboring (exchange, sort, inserted
-   atoms), so the cache is refreshed at setup and after every neighbor list build
+   per-atom cache {Ia, Ip, 1/Ia, 1/Ip, 1/m}: mass and geometry of an atom change between
+   runs (set_clump, set) or by fix adapt, and its index at re-neighboring (exchange, sort,
+   inserted atoms), so the cache is refreshed at every setup (also of "run pre no"), after
+   every neighbor list build, and every step when a fix adapt is defined.  It holds every
+   local atom, in the group or not, so that atoms entering a dynamic group are integrated
+   with their own inertia; an atom that is not a valid body (mass or radius <= 0, half
+   length outside [0, radius), clump without unit axis) gets zeros and stops the run with
+   an error if it is ever integrated.
 ------------------------------------------------------------------------- */
 
 static inline void inertia_of(double m, double radius, double a, double &ia, double &ip);
+
+double **FixNVEClump::clump_array()
+{
+  return geom.view(atom).cl;
+}
 
 void FixNVEClump::refresh_cache()
 {
@@ -97,20 +106,39 @@ void FixNVEClump::refresh_cache()
     memory->destroy(jcache);
     memory->create(jcache, maxcache, 5, "nve/clump:jcache");
   }
-  double **cl = atom->darray[clump_index];
+  double **cl = clump_array();
   double *radius = atom->radius;
   double *rmass = atom->rmass;
-  int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
+    const double a = cl ? cl[i][3] : 0.0;
+    bool ok = rmass[i] > 0.0 && radius[i] > 0.0 && a >= 0.0 && a < radius[i];
+    if (ok && a > 0.0)
+      ok = fabs(cl[i][0] * cl[i][0] + cl[i][1] * cl[i][1] + cl[i][2] * cl[i][2] - 1.0) <= 1.0e-6;
+    if (!ok) {
+      for (int k = 0; k < 5; k++) jcache[i][k] = 0.0;
+      continue;
+    }
     double ia, ip;
-    inertia_of(rmass[i], radius[i], cl[i][3], ia, ip);
+    inertia_of(rmass[i], radius[i], a, ia, ip);
     jcache[i][0] = ia;
     jcache[i][1] = ip;
     jcache[i][2] = 1.0 / ia;
     jcache[i][3] = 1.0 / ip;
     jcache[i][4] = 1.0 / rmass[i];
   }
+}
+
+void FixNVEClump::bad_body(int i)
+{
+  const double a = clump_array() ? clump_array()[i][3] : 0.0;
+  error->one(FLERR, "Fix nve/clump: atom {} in group {} is not a valid body (mass {}, radius {}, "
+             "clump half-length {}, or a clump without unit axis): set it with set_clump",
+             atom->tag[i], group->names[igroup], atom->rmass[i], atom->radius[i], a);
+}
+
+void FixNVEClump::setup(int)
+{
+  refresh_cache();
 }
 
 void FixNVEClump::setup_post_neighbor()
@@ -133,21 +161,21 @@ void FixNVEClump::init()
   dtv = update->dt;
   dtf = 0.5 * update->dt * force->ftm2v;
 
-  int flag, cols;
-  clump_index = atom->find_custom(clump_name, flag, cols);
-  if (clump_index < 0 || flag != 1 || cols != 4)
-    error->all(FLERR, "Fix nve/clump requires the per-atom array d2_{} with 4 columns: "
-               "fix ID all property/atom d2_{} 4 ghost yes", clump_name, clump_name);
+  // the clump geometry: an error if the array is missing, unless "property none" says
+  // explicitly that every atom is a single sphere
+  geom.init(lmp, true);
+  adapt_refresh = modify->get_fix_by_style("^adapt").empty() ? 0 : 1;
 
-  double **cl = atom->darray[clump_index];
+  double **cl = clump_array();
   double *radius = atom->radius;
   double *rmass = atom->rmass;
   int *mask = atom->mask;
   int bad = 0;
   for (int i = 0; i < atom->nlocal; i++)
     if (mask[i] & groupbit) {
-      if (rmass[i] <= 0.0 || radius[i] <= 0.0 || cl[i][3] < 0.0 || cl[i][3] >= radius[i]) bad = 1;
-      if (cl[i][3] > 0.0 &&
+      const double a = cl ? cl[i][3] : 0.0;
+      if (rmass[i] <= 0.0 || radius[i] <= 0.0 || a < 0.0 || a >= radius[i]) bad = 1;
+      if (a > 0.0 &&
           fabs(cl[i][0] * cl[i][0] + cl[i][1] * cl[i][1] + cl[i][2] * cl[i][2] - 1.0) > 1.0e-6)
         bad = 1;
     }
@@ -228,7 +256,8 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
   double **torque = atom->torque;
   double *rmass = atom->rmass;
   int *mask = atom->mask;
-  double **cl = atom->darray[clump_index];
+  if (adapt_refresh) refresh_cache();
+  double **cl = clump_array();
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
   // local copies: the compiler cannot keep members in registers across stores to doubles
@@ -239,6 +268,7 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double *j = jcache[i];
+    if (j[4] == 0.0) bad_body(i);
     const double dtfm = dtf * j[4];
     v[i][0] += dtfm * f[i][0];
     v[i][1] += dtfm * f[i][1];
@@ -247,6 +277,10 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
     x[i][1] += dtv * v[i][1];
     x[i][2] += dtv * v[i][2];
 
+    if (!cl) {    // property none: every atom is a single sphere
+      spin_kick(0.0, j, nullptr, omega[i], torque[i], dtf, nullptr);
+      continue;
+    }
     double *e = cl[i];
     double L[3];
     if (!spin_kick(e[3], j, e, omega[i], torque[i], dtf, L)) continue;
@@ -291,7 +325,8 @@ void FixNVEClump::final_integrate()
   double **torque = atom->torque;
   double *rmass = atom->rmass;
   int *mask = atom->mask;
-  double **cl = atom->darray[clump_index];
+  if (adapt_refresh) refresh_cache();
+  double **cl = clump_array();
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
   const double dtf = this->dtf, alpha = this->alpha;
@@ -307,13 +342,16 @@ void FixNVEClump::final_integrate()
       }
     }
     const double *j = jcache[i];
+    if (j[4] == 0.0) bad_body(i);
     const double dtfm = dtf * j[4];
     v[i][0] += dtfm * f[i][0];
     v[i][1] += dtfm * f[i][1];
     v[i][2] += dtfm * f[i][2];
 
     double L[3];
-    if (spin_kick(cl[i][3], j, cl[i], omega[i], torque[i], dtf, L))
+    if (!cl)
+      spin_kick(0.0, j, nullptr, omega[i], torque[i], dtf, nullptr);
+    else if (spin_kick(cl[i][3], j, cl[i], omega[i], torque[i], dtf, L))
       omega_of_cached(L, cl[i], j, omega[i]);
   }
 }
@@ -330,6 +368,15 @@ void FixNVEClump::reset_dt()
    1 = translational, 2 = rotational kinetic energy of the group (with union inertia)
 ------------------------------------------------------------------------- */
 
+void *FixNVEClump::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
+  return nullptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
 double FixNVEClump::compute_vector(int n)
 {
   double **v = atom->v;
@@ -337,13 +384,15 @@ double FixNVEClump::compute_vector(int n)
   double *radius = atom->radius;
   double *rmass = atom->rmass;
   int *mask = atom->mask;
-  int idx = clump_index;
-  if (idx < 0) {
+  // the array as resolved at the last init (before any run: the name as given)
+  double **cl = nullptr;
+  if (geom.array_index() >= 0)
+    cl = clump_array();
+  else if (geom.property() != "none") {
     int flag, cols;
-    idx = atom->find_custom(clump_name, flag, cols);
-    if (idx < 0) return 0.0;
+    const int idx = atom->find_custom(geom.property().c_str(), flag, cols);
+    if (idx >= 0 && flag == 1 && cols == 4) cl = atom->darray[idx];
   }
-  double **cl = atom->darray[idx];
   double ke = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -351,8 +400,9 @@ double FixNVEClump::compute_vector(int n)
       ke += rmass[i] * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     } else {
       double ia, ip, L[3];
-      inertia_of(rmass[i], radius[i], cl[i][3], ia, ip);
-      if (cl[i][3] > 0.0) angmom_of(omega[i], cl[i], ia, ip, L);
+      const double a = cl ? cl[i][3] : 0.0;
+      inertia_of(rmass[i], radius[i], a, ia, ip);
+      if (a > 0.0) angmom_of(omega[i], cl[i], ia, ip, L);
       else L[0] = ia * omega[i][0], L[1] = ia * omega[i][1], L[2] = ia * omega[i][2];
       ke += omega[i][0] * L[0] + omega[i][1] * L[1] + omega[i][2] * L[2];
     }

@@ -14,6 +14,7 @@ FixStyle(nve/clump,FixNVEClump);
 #ifndef LMP_FIX_NVE_CLUMP_H
 #define LMP_FIX_NVE_CLUMP_H
 
+#include "demsph_clump_geometry.h"
 #include "fix.h"
 
 namespace LAMMPS_NS {
@@ -26,19 +27,23 @@ class FixNVEClump : public Fix {
   void init() override;
   void initial_integrate(int) override;
   void final_integrate() override;
+  void setup(int) override;
   void setup_post_neighbor() override;
   void post_neighbor() override;
   void reset_dt() override;
   double compute_vector(int) override;
+  void *extract(const char *, int &) override;
 
  protected:
   double dtv, dtf;
   double alpha;         // Cundall local damping coefficient (0 = off)
-  char *clump_name;
-  int clump_index;
-  double **jcache;    // per atom: Ia, Ip, 1/Ia, 1/Ip, 1/m
+  DEMSPH::ClumpGeometry geom{"Fix nve/clump"};
+  double **jcache;    // per local atom: Ia, Ip, 1/Ia, 1/Ip, 1/m (all zero: not a valid body)
   int maxcache;
+  int adapt_refresh;    // a fix adapt may change radius or mass during the run: refresh each step
+  double **clump_array();
   void refresh_cache();
+  void bad_body(int i);
 };
 
 }    // namespace LAMMPS_NS

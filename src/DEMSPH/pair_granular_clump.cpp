@@ -29,6 +29,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using DEMSPH::ContactCoeffs;
@@ -70,10 +72,7 @@ PairGranularClump::PairGranularClump(LAMMPS *lmp) : Pair(lmp)
   pvector = new double[nextra];
 
   dt = update->dt;
-  dtcheck = 1;
   dtsafety = 0.5;
-  clump_name = utils::strdup("clump");
-  clump_index = -1;
   clump = nullptr;
   sph = nullptr;
   maxsph = 0;
@@ -86,6 +85,7 @@ PairGranularClump::PairGranularClump(LAMMPS *lmp) : Pair(lmp)
   fix_history = nullptr;
   fix_dummy = dynamic_cast<FixDummy *>(
       modify->add_fix("NEIGH_HISTORY_CLUMP_DUMMY all DUMMY"));
+  DEMSPH::ensure_dtguard(lmp);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -94,7 +94,6 @@ PairGranularClump::~PairGranularClump()
 {
   delete[] svector;
   delete[] pvector;
-  delete[] clump_name;
   memory->destroy(sph);
   if (modify->nfix) {
     if (!fix_history)
@@ -117,22 +116,16 @@ PairGranularClump::~PairGranularClump()
    sphere data of body i: centres of its spheres (+a e, -a e), sphere radius, count
 ------------------------------------------------------------------------- */
 
-void PairGranularClump::sphere_data(int i, double *s) const
+void PairGranularClump::sphere_data(const DEMSPH::ClumpView &cv, int i, double *s) const
 {
-  const double *xi = atom->x[i];
-  const double a = clump ? clump[i][3] : 0.0;
-  if (a > 0.0) {
-    const double *e = clump[i];
-    for (int d = 0; d < 3; d++) {
-      s[d] = xi[d] + a * e[d];
-      s[3 + d] = xi[d] - a * e[d];
-    }
-    s[7] = 2.0;
-  } else {
-    for (int d = 0; d < 3; d++) s[d] = s[3 + d] = xi[d];
-    s[7] = 1.0;
-  }
-  s[6] = atom->radius[i] - a;
+  const int ns = cv.nspheres(i);
+  cv.centre(i, 0, s);
+  if (ns == 2)
+    cv.centre(i, 1, s + 3);
+  else
+    s[3] = s[0], s[4] = s[1], s[5] = s[2];
+  s[6] = cv.sphere_radius(i);
+  s[7] = ns;
 }
 
 /* ----------------------------------------------------------------------
@@ -226,7 +219,8 @@ void PairGranularClump::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
-  clump = (clump_index >= 0) ? atom->darray[clump_index] : nullptr;
+  const DEMSPH::ClumpView cv = geom.view(atom);
+  clump = cv.cl;
   if (clump) comm->forward_comm(this);    // current axes of ghost clumps
 
   // sphere centres and radii of all local and ghost bodies, once per step
@@ -236,7 +230,7 @@ void PairGranularClump::compute(int eflag, int vflag)
     memory->destroy(sph);
     memory->create(sph, maxsph, 8, "pair:sph");
   }
-  for (int i = 0; i < nall; i++) sphere_data(i, sph[i]);
+  for (int i = 0; i < nall; i++) sphere_data(cv, i, sph[i]);
 
   double **x = atom->x;
   double **f = atom->f;
@@ -313,19 +307,21 @@ void PairGranularClump::compute(int eflag, int vflag)
 }
 
 /* ----------------------------------------------------------------------
-   pair_style granular/clump [dtcheck warn|error|no] [dtsafety S] [property NAME]
+   pair_style granular/clump [dtcheck error|warn|no] [dtsafety S] [property NAME|none]
 ------------------------------------------------------------------------- */
 
 void PairGranularClump::settings(int narg, char **arg)
 {
+  // every setting back to its default: re-issuing the style keeps nothing of the last one
+  dtlimits.mode = DEMSPH::DTCHECK_ERROR;
+  dtsafety = 0.5;
+  geom.reset();
+
   int iarg = 0;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "dtcheck") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style granular/clump dtcheck", error);
-      if (strcmp(arg[iarg + 1], "no") == 0) dtcheck = 0;
-      else if (strcmp(arg[iarg + 1], "warn") == 0) dtcheck = 1;
-      else if (strcmp(arg[iarg + 1], "error") == 0) dtcheck = 2;
-      else error->all(FLERR, "Illegal pair_style granular/clump dtcheck value {}: must be no, warn or error", arg[iarg + 1]);
+      dtlimits.mode = DEMSPH::parse_dtcheck(lmp, "pair_style granular/clump", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "dtsafety") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style granular/clump dtsafety", error);
@@ -335,8 +331,7 @@ void PairGranularClump::settings(int narg, char **arg)
       iarg += 2;
     } else if (strcmp(arg[iarg], "property") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style granular/clump property", error);
-      delete[] clump_name;
-      clump_name = utils::strdup(arg[iarg + 1]);
+      geom.parse(arg[iarg + 1]);
       iarg += 2;
     } else
       error->all(FLERR, "Unknown pair_style granular/clump keyword {}", arg[iarg]);
@@ -447,18 +442,9 @@ void PairGranularClump::init_style()
     error->all(FLERR, "Pair granular/clump requires ghost atoms store velocity: use comm_modify vel yes");
   if (domain->dimension != 3) error->all(FLERR, "Pair granular/clump requires a 3d simulation");
 
-  int flag, cols, ghost;
-  clump_index = atom->find_custom_ghost(clump_name, flag, cols, ghost);
-  if (clump_index >= 0) {
-    if (flag != 1 || cols != 4)
-      error->all(FLERR, "Pair granular/clump: per-atom property {} must be d2_{} with 4 columns",
-                 clump_name, clump_name);
-    if (!ghost)
-      error->all(FLERR, "Pair granular/clump: per-atom property d2_{} needs ghost yes in fix property/atom",
-                 clump_name);
-  } else if (comm->me == 0)
-    error->warning(FLERR, "Pair granular/clump: no per-atom property d2_{}: every atom is a single sphere",
-                   clump_name);
+  // the clump geometry: an error if the array is missing, unless "property none" says
+  // explicitly that every atom is a single sphere
+  geom.init(lmp, true);
   check_clump_data();
 
   neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
@@ -507,8 +493,9 @@ void PairGranularClump::init_style()
 
 void PairGranularClump::check_clump_data()
 {
-  if (clump_index < 0) return;
-  double **cl = atom->darray[clump_index];
+  if (geom.spheres_only()) return;
+  double **cl = atom->darray[geom.array_index()];
+  const char *clump_name = geom.property().c_str();
   double *radius = atom->radius;
   tagint *tag = atom->tag;
   tagint bad[2] = {0, 0};    // first atom with bad half-length, with bad axis
@@ -565,13 +552,11 @@ double PairGranularClump::init_one(int i, int j)
    A body with z contacts lowers the limit by up to sqrt(z): hence dtsafety (default 0.5).
 ------------------------------------------------------------------------- */
 
-void PairGranularClump::check_timestep()
+void PairGranularClump::timestep_limit()
 {
-  if (!dtcheck) return;
+  dtlimits.clear();
   double wmax = 0.0;
-  int flag, cols;
-  const int idx = atom->find_custom(clump_name, flag, cols);
-  double **cl = (idx >= 0 && flag == 1 && cols == 4) ? atom->darray[idx] : nullptr;
+  double **cl = geom.view(atom).cl;
   for (int i = 0; i < atom->nlocal; i++) {
     if ((atom->mask[i] & freeze_group_bit) || atom->rmass[i] <= 0.0) continue;
     // only bodies this style sees (in pair hybrid, e.g. not the SPH particles)
@@ -592,14 +577,10 @@ void PairGranularClump::check_timestep()
     for (int j = i; j <= atom->ntypes; j++) kmax = MAX(kmax, MAX(coeffs[i][j].kn, coeffs[i][j].kt));
   if (allmax <= 0.0 || kmax <= 0.0) return;
   const double dtcrit = 2.0 / sqrt(2.0 * kmax * allmax);
-  if (update->dt > dtsafety * dtcrit) {
-    auto mesg = fmt::format("Pair granular/clump: timestep {:.6g} exceeds the stable limit "
-                            "{:.6g} x 2/sqrt(2 k_max w_max) = {:.6g} (k_max = {:.6g}, w_max = "
-                            "1/m + r^2/I of the most agile body = {:.6g})",
-                            update->dt, dtsafety, dtsafety * dtcrit, kmax, allmax);
-    if (dtcheck == 2) error->all(FLERR, mesg);
-    if (comm->me == 0) error->warning(FLERR, mesg);
-  }
+  dtlimits.add(dtsafety * dtcrit,
+               fmt::format("contact springs, dtsafety {:.3g} x 2/sqrt(2 k_max w_max) with k_max = "
+                           "{:.6g}, w_max = 1/m + r^2/I of the most agile body = {:.6g}",
+                           dtsafety, kmax, allmax));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -607,7 +588,7 @@ void PairGranularClump::check_timestep()
 void PairGranularClump::setup()
 {
   dt = update->dt;
-  check_timestep();
+  timestep_limit();    // read and checked by the DEMSPH time-step guard (fix DEMSPH_DTGUARD)
 }
 
 /* ---------------------------------------------------------------------- */
@@ -648,28 +629,35 @@ void PairGranularClump::read_restart(FILE *fp)
 
 void PairGranularClump::write_restart_settings(FILE *fp)
 {
-  fwrite(&dtcheck, sizeof(int), 1, fp);
+  fwrite(&dtlimits.mode, sizeof(int), 1, fp);
   fwrite(&dtsafety, sizeof(double), 1, fp);
-  int n = strlen(clump_name) + 1;
+  const std::string &name = geom.given_name();
+  int n = name.size() + 1;
   fwrite(&n, sizeof(int), 1, fp);
-  fwrite(clump_name, sizeof(char), n, fp);
+  fwrite(name.c_str(), sizeof(char), n, fp);
+  const int ex = geom.is_explicit() ? 1 : 0;
+  fwrite(&ex, sizeof(int), 1, fp);
 }
 
 void PairGranularClump::read_restart_settings(FILE *fp)
 {
-  int n = 0;
+  int n = 0, ex = 0;
   if (comm->me == 0) {
-    utils::sfread(FLERR, &dtcheck, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &dtlimits.mode, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &dtsafety, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &n, sizeof(int), 1, fp, nullptr, error);
   }
-  MPI_Bcast(&dtcheck, 1, MPI_INT, 0, world);
+  MPI_Bcast(&dtlimits.mode, 1, MPI_INT, 0, world);
   MPI_Bcast(&dtsafety, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&n, 1, MPI_INT, 0, world);
-  delete[] clump_name;
-  clump_name = new char[n];
-  if (comm->me == 0) utils::sfread(FLERR, clump_name, sizeof(char), n, fp, nullptr, error);
-  MPI_Bcast(clump_name, n, MPI_CHAR, 0, world);
+  std::vector<char> name(n);
+  if (comm->me == 0) {
+    utils::sfread(FLERR, name.data(), sizeof(char), n, fp, nullptr, error);
+    utils::sfread(FLERR, &ex, sizeof(int), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(name.data(), n, MPI_CHAR, 0, world);
+  MPI_Bcast(&ex, 1, MPI_INT, 0, world);
+  geom.restore(std::string(name.data()), ex != 0);
 }
 
 /* ----------------------------------------------------------------------
@@ -696,10 +684,11 @@ double PairGranularClump::single(int i, int j, int /*itype*/, int /*jtype*/, dou
       memcpy(hist, &fix_history->firstvalue[i][HISTSIZE * jj], sizeof(hist));
       break;
     }
-  clump = (clump_index >= 0) ? atom->darray[clump_index] : nullptr;
+  const DEMSPH::ClumpView cv = geom.view(atom);
+  clump = cv.cl;
   double si[8], sj[8], fi[3], ti[3], tj[3], energy;
-  sphere_data(i, si);
-  sphere_data(j, sj);
+  sphere_data(cv, i, si);
+  sphere_data(cv, j, sj);
   const int nsub = contact_pair(i, j, si, sj, hist, 0, 1, fi, ti, tj, energy);
   double **x = atom->x;
   const double d[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
@@ -746,6 +735,16 @@ void PairGranularClump::unpack_forward_comm(int n, int first, double *buf)
     clump[i][1] = buf[m++];
     clump[i][2] = buf[m++];
   }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *PairGranularClump::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
+  if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
+  return nullptr;
 }
 
 /* ---------------------------------------------------------------------- */

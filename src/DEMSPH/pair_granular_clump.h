@@ -13,7 +13,9 @@ PairStyle(granular/clump,PairGranularClump);
 #ifndef LMP_PAIR_GRANULAR_CLUMP_H
 #define LMP_PAIR_GRANULAR_CLUMP_H
 
+#include "demsph_clump_geometry.h"
 #include "demsph_contact.h"
+#include "demsph_dtguard.h"
 #include "pair.h"
 
 namespace LAMMPS_NS {
@@ -38,6 +40,7 @@ class PairGranularClump : public Pair {
   void unpack_forward_comm(int, int, double *) override;
   void transfer_history(double *, double *, int, int) override;
   double memory_usage() override;
+  void *extract(const char *, int &) override;
 
   static constexpr int MAXSUB = 4;    // sub-contacts per clump pair (2 x 2 spheres)
   static constexpr int NHIST = 3;     // history values per sub-contact
@@ -48,10 +51,9 @@ class PairGranularClump : public Pair {
  protected:
   double dt;
   int freeze_group_bit;
-  int dtcheck;          // 0 off, 1 warn, 2 error
   double dtsafety;      // time step must be <= dtsafety * 2 sqrt(m_min / k_max)
-  char *clump_name;     // name of the per-atom custom array (default "clump")
-  int clump_index;
+  DEMSPH::ClumpGeometry geom{"Pair granular/clump"};
+  DEMSPH::DtLimits dtlimits;    // mode = the dtcheck keyword
 
   DEMSPH::ContactCoeffs **coeffs;    // per type pair (after mixing)
   double *onerad_dynamic, *onerad_frozen, *maxrad_dynamic, *maxrad_frozen;
@@ -62,10 +64,10 @@ class PairGranularClump : public Pair {
 
   void allocate();
   void check_clump_data();
-  void check_timestep();
+  void timestep_limit();
   double **sph;    // per local+ghost body: sphere centres (2 x 3), sphere radius, count
   int maxsph;
-  void sphere_data(int i, double *s) const;
+  void sphere_data(const DEMSPH::ClumpView &cv, int i, double *s) const;
   int contact_pair(int i, int j, const double *si, const double *sj, double *hist,
                    int hist_update, int want_energy, double *fi, double *ti, double *tj,
                    double &energy);

@@ -100,6 +100,7 @@ void SetClump::command(int narg, char **arg)
     } else if (strcmp(arg[iarg], "property") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "set_clump property", error);
       name = arg[iarg + 1];
+      if (utils::strmatch(name, "^d2_")) name = name.substr(3);
       iarg += 2;
     } else
       error->all(FLERR, "Unknown set_clump keyword {}", arg[iarg]);
@@ -109,6 +110,11 @@ void SetClump::command(int narg, char **arg)
     error->all(FLERR, "set_clump: overlap and single need the diameter keyword");
   if (diameter > 0.0 && !single && overlap < 0.0)
     error->all(FLERR, "set_clump: diameter needs overlap OV (two spheres) or single");
+  // a new size without a density would keep whatever mass the atoms had (create_atoms
+  // gives 4/3 pi (1/2)^3 kg, a placeholder): the mass must follow the geometry
+  if (diameter > 0.0 && density < 0.0)
+    error->all(FLERR, "set_clump: diameter needs density RHO or material FILE NAME (the union "
+               "mass follows the new geometry)");
 
   int flag, cols;
   const int index = atom->find_custom(name.c_str(), flag, cols);
