@@ -1,0 +1,158 @@
+"""The stable time-step guard (fix DEMSPH_DTGUARD, issue 10): every DEMSPH style computes
+its limits; the binding one is reported once per run; a run beyond a limit stops at its
+start by default (dtcheck error), runs unprotected only with dtcheck warn.
+
+The stiff cases end to end: a settled pile at a time step that is fine for kn = 5e6 N/m,
+then kn x100 at the same step.  With the guard off ('dtcheck warn') the same run really is
+unstable (the kinetic energy explodes), so the guard stops what would be wrong, and at
+0.9 x the reported limit the run is stable."""
+import numpy as np
+import pytest
+
+from conftest import new_lammps, parse_thermo, run_lmp
+
+PILE = """
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+boundary f f f
+fix cl all property/atom d2_clump 4 ghost yes
+region box block -0.02 0.02 -0.02 0.02 -0.005 0.04
+create_box 2 box
+# a floor of frozen spheres (type 2) and a column of clumps (type 1) resting on it
+lattice sc 4.0e-3 origin 0.5 0.5 0.5
+region floor block -0.008 0.008 -0.008 0.008 -0.004 0.0 units box
+create_atoms 2 region floor
+region col block -0.004 0.004 -0.004 0.004 0.003 0.016 units box
+lattice sc 4.4e-3 origin 0.5 0.5 0.5
+create_atoms 1 region col
+group floor type 2
+group grains type 1
+set_clump floor diameter 4.0e-3 single density 2650
+set_clump grains diameter 3.0e-3 overlap 0.8 axis random 7 density 2650
+pair_style granular/clump {pair}
+pair_coeff * * kn {kn} kt {kn} mu 0.5 dampn 0.0
+fix fr floor freeze
+fix nve grains nve/clump
+fix g grains gravity 9.81 vector 0 0 -1
+compute ke grains ke
+thermo_style custom step c_ke f_DEMSPH_DTGUARD
+thermo 50
+timestep {dt}
+"""
+
+
+def pile(L, kn=5e6, dt=1e-6, pair=""):
+    L.commands_string(PILE.format(kn=kn, dt=dt, pair=pair))
+
+
+def test_limit_reported_and_kn_x100_stops_at_start():
+    L = new_lammps()
+    pile(L, kn=5e6, dt=1e-6)
+    L.command("run 0")
+    lim = L.extract_fix("DEMSPH_DTGUARD", 0, 0)
+    assert 1e-6 < lim < 1e-5
+    # kn x 100: the limit drops 10x; the same step stops at the run start, naming the step,
+    # the limit and the style (before: a WARNING, then "Lost atoms" many steps later)
+    L.command("pair_coeff * * kn 5e8 kt 5e8 mu 0.5")
+    with pytest.raises(Exception, match=r"Time step 1e-06 exceeds the stable limit .* of pair granular/clump"):
+        L.command("run 100")
+    L.close()
+
+
+def test_reported_limit_scales_with_stiffness():
+    """dt_crit = 2 / sqrt(2 k_max w_max): x100 in k gives /10 in the limit (exactly)."""
+    L = new_lammps()
+    pile(L, kn=5e6, dt=1e-7)
+    L.command("run 0")
+    l1 = L.extract_fix("DEMSPH_DTGUARD", 0, 0)
+    L.command("pair_coeff * * kn 5e8 kt 5e8 mu 0.5")
+    L.command("run 0")
+    l2 = L.extract_fix("DEMSPH_DTGUARD", 0, 0)
+    assert l1 / l2 == pytest.approx(10.0, rel=1e-12)
+    L.close()
+
+
+CAGE = """
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+boundary p p p
+fix cl all property/atom d2_clump 4 ghost yes
+lattice sc 3.5e-3
+region box block 0 3 0 3 0 3
+create_box 1 box
+create_atoms 1 box
+set_clump all diameter 3.0e-3 overlap 0.8 axis random 7 density 2650
+pair_style granular/clump {pair}
+pair_coeff * * kn {kn} kt {kn} mu 0.5
+fix nve all nve/clump
+compute ke all ke
+variable etot equal c_ke+f_nve[2]+pe
+thermo_style custom step c_ke f_nve[2] pe v_etot
+thermo 20
+timestep {dt}
+"""
+
+
+def _energy(tmp_path, kn, dt_factor, steps):
+    """27 clumps on a periodic lattice, 3.5 mm apart (bounding diameter 3.6 mm, spheres 3 mm
+    with random axes): persistent contacts, no damping, no friction work lost in elastic
+    jiggling beyond slip.  Returns the total energy KE + KE_rot + PE over the run, at
+    dt = dt_factor x the reported limit (guard in warn mode)."""
+    L = new_lammps()
+    L.commands_string(CAGE.format(kn=kn, dt=1e-9, pair=""))
+    L.command("run 0")
+    lim = L.extract_fix("DEMSPH_DTGUARD", 0, 0)
+    L.close()
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    log = run_lmp(CAGE.format(kn=kn, dt=dt_factor * lim, pair="dtcheck warn") +
+                  f"run {steps}\n", tmp_path)
+    e = np.array([r["v_etot"] for r in parse_thermo(log)])
+    return e, log, lim
+
+
+def test_the_limit_is_meaningful(tmp_path):
+    """kn = 5e8 N/m (x100 the material's).  At 0.9 x the reported limit the energy of the
+    elastic cage is conserved up to the Coulomb slip (it can only decrease: max E <= 1.01 E0);
+    at 4 x the limit (2 x the single-contact critical step 2/sqrt(2 k w) that the guard halves
+    for multiple contacts) velocity Verlet is unstable: the energy grows by orders of
+    magnitude within 20 steps and LAMMPS stops with "Lost atoms", which never names the step."""
+    e_ok, log_ok, lim = _energy(tmp_path / "ok", 5e8, 0.9, 400)
+    assert "WARNING: Time step" not in log_ok
+    assert "DEMSPH time step" in log_ok and "(binding)" in log_ok
+    assert e_ok[0] > 0.0
+    assert e_ok.max() <= 1.01 * e_ok[0]
+    # unprotected: what the guard prevents (energy x 1e4 in 20 steps, then "Lost atoms")
+    with pytest.raises(RuntimeError, match="Lost atoms") as exc:
+        _energy(tmp_path / "bad", 5e8, 4.0, 400)
+    assert "running unprotected (dtcheck warn)" in str(exc.value)
+
+
+def test_report_once_per_change(tmp_path):
+    """One report line per run start, not repeated while nothing changed (run pre no)."""
+    log = run_lmp(PILE.format(kn=5e6, dt=1e-6, pair="") + "run 10\nrun 10 pre no\nrun 10 pre no\n",
+                  tmp_path)
+    assert log.count("DEMSPH time step 1e-06:") == 1
+    (tmp_path / "b").mkdir()
+    log2 = run_lmp(PILE.format(kn=5e6, dt=1e-6, pair="") + "run 10\ntimestep 5e-7\nrun 10\n",
+                   tmp_path / "b")
+    assert log2.count("DEMSPH time step 1e-06:") == 1
+    assert log2.count("DEMSPH time step 5e-07:") == 1
+
+
+def test_dtcheck_no_is_reported_unchecked():
+    L = new_lammps()
+    pile(L, kn=5e6, dt=1e-4, pair="dtcheck no")
+    L.command("run 0")    # no error: unchecked
+    assert L.extract_fix("DEMSPH_DTGUARD", 0, 0) == 0.0
+    L.close()
+
+
+def test_bad_dtcheck_value():
+    L = new_lammps()
+    with pytest.raises(Exception, match="dtcheck value maybe"):
+        pile(L, pair="dtcheck maybe")
+    L.close()
