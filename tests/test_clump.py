@@ -23,7 +23,7 @@ def one_clump(L, axis=(0, 0, 1), omega=(0, 0, 0), v=(0, 0, 0)):
     setup_box(L, lo=-1.0, hi=1.0)
     L.command("create_atoms 1 single 0 0 0")
     L.command(f"set_clump all diameter {D} overlap {OV} density {RHO} axis {axis[0]} {axis[1]} {axis[2]}")
-    L.command("pair_style granular/clump")
+    L.command("pair_style granular/clump dtcheck no")    # one free body: no contact, large steps
     L.command("pair_coeff * * kn 5e6 kt 5e6 mu 0.5")
     L.command(f"set atom 1 omega {omega[0]} {omega[1]} {omega[2]}")
     L.command(f"velocity all set {v[0]} {v[1]} {v[2]}")

@@ -77,15 +77,15 @@ CASES = {
     "no ghost velocity": (base() + CLUMPS + "comm_modify vel no\n" + GOOD_PAIR + "run 0\n",
                           "comm_modify vel yes"),
     "property without ghost": (base(prop=False).replace("region box", "fix cl all property/atom d2_clump 4\nregion box")
-                               + CLUMPS + GOOD_PAIR + "run 0\n", "needs ghost yes"),
+                               + CLUMPS + GOOD_PAIR + "run 0\n", "d2_clump needs ghost yes"),
     "property with wrong width": (base(prop=False).replace("region box", "fix cl all property/atom d2_clump 3 ghost yes\nregion box")
-                                  + GOOD_PAIR + "run 0\n", "must be d2_clump with 4 columns"),
+                                  + GOOD_PAIR + "run 0\n", "d2_clump must be an array of 4 columns"),
     "clump data without axis": (base() + CLUMPS + "set atom 1 d2_clump[1] 0.0\n" + GOOD_PAIR + "run 0\n",
                                 "has no unit axis"),
     "half-length beyond radius": (base() + CLUMPS + "set atom 1 d2_clump[4] 0.01\n" + GOOD_PAIR + "run 0\n",
                                   "half-length d2_clump[4] outside [0, radius)"),
     "fix nve/clump without property": (base(prop=False) + "fix 1 all nve/clump\n" + GOOD_PAIR + "run 0\n",
-                                       "requires the per-atom array d2_clump"),
+                                       "no clump geometry array d2_clump"),
     "fix nve/clump bad damp": (base() + CLUMPS + "fix 1 all nve/clump damp 1.5\n", "damp value 1.5"),
     "fix nve/clump unknown keyword": (base() + CLUMPS + "fix 1 all nve/clump dump 0.5\n",
                                       "Unknown fix nve/clump keyword dump"),
@@ -112,19 +112,27 @@ def test_bad_input_gives_clear_error(name):
         L.close()
 
 
-def test_time_step_warning(tmp_path):
-    """dtcheck warn (default): dt above 0.5 * 2 / sqrt(2 k_max w_max) warns and runs, with
-    w = (1 + max(r_b^2 / (Ip/m), R^2 / (Ia/m))) / m the contact-point mobility of the clump.
-    Table 3 clump: m = 1.63865e-4 kg, r_b = 2.7 mm, Ip/m = 2.6055e-6 m2 -> w = 3.798/m,
-    k = 5e6 N/m: dt_crit = 4.1543e-6 s, limit 2.07716e-6 s."""
+def test_time_step_error_by_default_warning_on_request(tmp_path):
+    """The guard stops by default and warns with dtcheck warn: dt above
+    0.5 * 2 / sqrt(2 k_max w_max), with w = (1 + max(r_b^2 / (Ip/m), R^2 / (Ia/m))) / m the
+    contact-point mobility of the clump.  Table 3 clump: m = 1.63865e-4 kg, r_b = 2.7 mm,
+    Ip/m = 2.6055e-6 m2 -> w = 3.798/m, k = 5e6 N/m: dt_crit = 4.1543e-6 s, limit 2.07716e-6 s."""
+    L = new_lammps()
+    try:
+        with pytest.raises(Exception, match="Time step 2.1e-06 exceeds the stable limit 2.07716e-06"):
+            L.commands_string(base() + CLUMPS + GOOD_PAIR + "fix 1 all nve/clump\ntimestep 2.1e-6\nrun 0\n")
+    finally:
+        L.close()
     log = tmp_path / "log.lammps"
     L = new_lammps(str(log))
     try:
-        L.commands_string(base() + CLUMPS + GOOD_PAIR + "fix 1 all nve/clump\ntimestep 2.1e-6\nrun 0\n")
+        L.commands_string(base() + CLUMPS + GOOD_PAIR.replace("clump\n", "clump dtcheck warn\n") +
+                          "fix 1 all nve/clump\ntimestep 2.1e-6\nrun 0\n")
         L.command("timestep 2.0e-6")
         L.command("run 0")
     finally:
         L.close()
     text = log.read_text()
     assert text.count("exceeds the stable limit") == 1
-    assert "= 2.07716e-06" in text
+    assert "running unprotected" in text
+    assert ": 2.07716e-06 (binding)" in text

@@ -104,10 +104,9 @@ void DEMSPH::ClumpGeometry::init(LAMMPS *lmp, bool needed)
                "spheres", style, name, name);
   }
   if (flag != 1 || cols != 4)
-    error->all(FLERR, "{}: per-atom property {} of the clump geometry must be the array d2_{} "
-               "with 4 columns (axis e and half length a)", style, name, name);
+    error->all(FLERR, "{}: clump geometry d2_{} must be an array of 4 columns (axis e, half "
+               "length a)", style, name);
   if (!ghost)
-    error->all(FLERR, "{}: per-atom array d2_{} of the clump geometry needs 'ghost yes' in "
-               "fix property/atom", style, name);
+    error->all(FLERR, "{}: clump geometry d2_{} needs ghost yes (fix property/atom)", style, name);
   index = idx;
 }
