@@ -259,3 +259,23 @@ run 1000
     assert m0 == pytest.approx(2650 * np.pi / 6 * 4.0e-3**3, rel=1e-9)
     assert vx == pytest.approx(expect, rel=0.01)
     L.close()
+
+
+def test_set_clump_mass_keep_is_explicit():
+    """'mass keep' changes only the geometry (e.g. inflated grains for a contact count)."""
+    L = new_lammps()
+    L.commands_string("""
+units si
+atom_style sphere
+fix cl all property/atom d2_clump 4 ghost yes
+region box block -0.02 0.02 -0.02 0.02 -0.02 0.02
+create_box 1 box
+create_atoms 1 single 0 0 0
+set_clump all diameter 4.5e-3 overlap 0.8 axis 1 0 0 density 2650
+set_clump all diameter 5.0e-3 overlap 0.82 mass keep
+""")
+    assert L.numpy.extract_atom("rmass")[0] == pytest.approx(1.6387e-4, rel=1e-4)
+    assert L.numpy.extract_atom("radius")[0] == pytest.approx(2.5e-3 + 0.45e-3, rel=1e-12)
+    with pytest.raises(Exception, match="either mass keep or density"):
+        L.command("set_clump all diameter 5.0e-3 overlap 0.82 mass keep density 2650")
+    L.close()

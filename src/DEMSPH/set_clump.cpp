@@ -7,6 +7,7 @@
      single           one sphere (a clump of one)
      axis random SEED | axis EX EY EZ
      density RHO | material FILE NAME    mass = density * union volume
+     mass keep        with diameter: keep the atoms' masses (geometry-only change)
 ------------------------------------------------------------------------- */
 
 #include "set_clump.h"
@@ -52,6 +53,7 @@ void SetClump::command(int narg, char **arg)
   double diameter = -1.0, overlap = -1.0, density = -1.0;
   int single = 0, axis_mode = 0;    // 0 keep, 1 random, 2 fixed
   int seed = 0;
+  int keep_mass = 0;
   double axis[3] = {0.0, 0.0, 0.0};
   std::string name = "clump";
 
@@ -97,6 +99,13 @@ void SetClump::command(int narg, char **arg)
       if (iarg + 3 > narg) utils::missing_cmd_args(FLERR, "set_clump material", error);
       density = DEMSPH::read_material(lmp, arg[iarg + 1], arg[iarg + 2], "set_clump").density;
       iarg += 3;
+    } else if (strcmp(arg[iarg], "mass") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "set_clump mass", error);
+      if (strcmp(arg[iarg + 1], "keep") != 0)
+        error->all(FLERR, "Illegal set_clump mass {}: must be keep (or use density / material)",
+                   arg[iarg + 1]);
+      keep_mass = 1;
+      iarg += 2;
     } else if (strcmp(arg[iarg], "property") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "set_clump property", error);
       name = arg[iarg + 1];
@@ -112,9 +121,11 @@ void SetClump::command(int narg, char **arg)
     error->all(FLERR, "set_clump: diameter needs overlap OV (two spheres) or single");
   // a new size without a density would keep whatever mass the atoms had (create_atoms
   // gives 4/3 pi (1/2)^3 kg, a placeholder): the mass must follow the geometry
-  if (diameter > 0.0 && density < 0.0)
+  if (diameter > 0.0 && density < 0.0 && !keep_mass)
     error->all(FLERR, "set_clump: diameter needs density RHO or material FILE NAME (the union "
-               "mass follows the new geometry)");
+               "mass follows the new geometry), or mass keep");
+  if (keep_mass && density > 0.0)
+    error->all(FLERR, "set_clump: use either mass keep or density / material, not both");
 
   int flag, cols;
   const int index = atom->find_custom(name.c_str(), flag, cols);
