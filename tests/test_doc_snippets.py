@@ -292,6 +292,17 @@ def test_blocks_are_found_and_tagged():
     assert not stray, f"snippet-context before a block that is not LAMMPS input: {stray}"
 
 
+def run_block(L, text, ctx):
+    """Run a block in its context; return (error message or None, the block as run)."""
+    pre, epi = ("", "") if ctx is None else CONTEXTS[ctx][:2]
+    body = shorten_runs(text)
+    try:
+        L.commands_string(f"{pre}\n{body}\n{epi}\n")
+    except Exception as exc:  # LAMMPS errors arrive as exceptions of the Python module
+        return str(exc), body
+    return None, body
+
+
 @pytest.mark.parametrize("block", BLOCKS, ids=[f"{b[0]}:{b[1]}" for b in BLOCKS])
 def test_snippet_runs(block, workdir, monkeypatch):
     path, line, _, ctx, text = block
@@ -303,20 +314,45 @@ def test_snippet_runs(block, workdir, monkeypatch):
             problems = check_syntax(L, text)
             assert not problems, f"{where}: {problems}"
             return
-        pre, epi = ("", "") if ctx is None else CONTEXTS[ctx][:2]
-        body = shorten_runs(text)
-        script = f"{pre}\n{body}\n{epi}\n"
-        try:
-            L.commands_string(script)
-        except Exception as exc:  # LAMMPS errors arrive as exceptions of the Python module
+        err, body = run_block(L, text, ctx)
+        if err is not None:
             hint = ("it has no snippet-context: if it is a fragment, put "
                     "'.. snippet-context: NAME' (rst) or '<!-- snippet-context: NAME -->' (md) "
                     f"before it, NAME one of {sorted(CONTEXTS)}") if ctx is None else \
                 f"context {ctx}: {CONTEXTS[ctx][2]}"
-            pytest.fail(f"{where} fails ({hint}):\n{exc}\n--- block as run ---\n{body}")
+            pytest.fail(f"{where} fails ({hint}):\n{err}\n--- block as run ---\n{body}")
         for m in RANDOM_INSERT.finditer(body):
             n = int(m.group(1))
             natoms = L.get_natoms()
             assert natoms >= n, f"{where}: create_atoms random {n} left {natoms} atoms after the run"
+    finally:
+        L.close()
+
+
+def test_extractor_and_failure_modes(tmp_path, monkeypatch):
+    """The extractor sees contexts, tags and line numbers; a fragment without a context
+    fails instead of being skipped; a wrong style name in a Syntax template is caught."""
+    rst = tmp_path / "page.rst"
+    rst.write_text("Title\n=====\n\n.. snippet-context: clump-bed\n.. code-block:: LAMMPS\n\n"
+                   "   pair_coeff * * file khalili2024.demsph grain grain\n\n"
+                   ".. code-block:: sh\n\n   ls\n\n  .. code-block:: LAMMPS\n\n"
+                   "     pair_coeff * * file khalili2024.demsph grain grain\n")
+    b = rst_blocks(rst)
+    assert [(n, lang, ctx) for n, lang, ctx, _ in b] == \
+        [(5, "LAMMPS", "clump-bed"), (9, "sh", None), (13, "LAMMPS", None)]
+    assert b[2][3] == "pair_coeff * * file khalili2024.demsph grain grain"
+    md = tmp_path / "page.md"
+    md.write_text("x\n\n<!-- snippet-context: membrane -->\n```lammps\nrun 5\n```\n\n```\nls\n```\n")
+    assert [(n, lang, ctx) for n, lang, ctx, _ in md_blocks(md)] == \
+        [(4, "lammps", "membrane"), (8, "", None)]
+    assert shorten_runs("run 1000\nrun 5 post no\n") == f"run {MAX_STEPS}\nrun 5 post no\n"
+    monkeypatch.chdir(tmp_path)
+    L = new_lammps()
+    try:
+        err, _ = run_block(L, b[2][3], None)
+        assert err is not None, "a pair_coeff line without a box ran alone"
+        assert check_syntax(L, "fix ID group-ID nve/clumps keyword value ...")
+        assert check_syntax(L, "pair_style granular/clumps keyword value ...")
+        assert not check_syntax(L, "set_clump group-ID keyword values ...")
     finally:
         L.close()
