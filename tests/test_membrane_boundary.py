@@ -157,6 +157,7 @@ units si
 atom_style sphere
 comm_modify vel yes cutoff 14e-3
 read_restart half.restart
+fix cl all property/atom d2_clump 4 ghost yes   # re-specified: restores the clump data
 neighbor 0.5e-3 bin
 timestep 2e-5
 """ + FIX.format(p=0, vtop=-0.05) + r"""

@@ -10,7 +10,7 @@
      I_ax = pi (8/15 R^5 + R^4 a - 2/3 R^2 a^3 + a^5/5)          (about e)
      I_pp = I_ax/2 + 2 pi Int_{-a}^{R} (R^2 - u^2)(u + a)^2 du   (about a line
             through the centre perpendicular to e)
-   V agrees with 2 (4/3) pi R^3 - (pi/12)(4R + l)(2R - l)^2 (MODEL.md sec. 1).
+   V agrees with 2 (4/3) pi R^3 - (pi/12)(4R + l)(2R - l)^2 (doc/model.rst, section 1).
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_DEMSPH_CLUMP_H
