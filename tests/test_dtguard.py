@@ -156,3 +156,40 @@ def test_bad_dtcheck_value():
     with pytest.raises(Exception, match="dtcheck value maybe"):
         pile(L, pair="dtcheck maybe")
     L.close()
+
+
+HYBRID = """
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+boundary p p p
+fix geom all property/atom d2_geom 4 ghost yes
+region box block 0 0.021 0 0.021 0 0.021
+create_box 2 box
+lattice sc 3.5e-3 origin 0.5 0.5 0.5
+create_atoms 1 box
+set type 1 diameter 0.0
+set type 1 mass 4.2875e-5
+create_atoms 2 single 0.007 0.007 0.007 units box
+create_atoms 2 single 0.0145 0.0145 0.0145 units box
+group fluid type 1
+group grains type 2
+set_clump grains diameter 4.5e-3 overlap 0.8 axis random 5 material khalili2024.demsph grain property geom
+pair_style hybrid/overlay sph/porous h 4.2e-3 rho0 1000 c0 10 mu 1e-3 granular/clump property geom
+pair_coeff * * sph/porous fluid solid
+pair_coeff 2 2 granular/clump kn 5e6 kt 5e6 mu 0.5
+fix nf fluid nve
+fix ng grains nve/clump
+timestep 1e-6
+"""
+
+
+def test_guard_and_property_see_every_hybrid_sub_style(tmp_path):
+    """pair hybrid/overlay with sph/porous listed first: the guard lists the limits of both
+    sub-styles (the hybrid style answers extract() for its first sub-style only), and the
+    property geom given to granular/clump is the one sph/porous and fix nve/clump use."""
+    log = run_lmp(HYBRID + "run 5\n", tmp_path)
+    line = next(l for l in log.splitlines() if l.startswith("DEMSPH time step"))
+    assert "pair granular/clump contact springs" in line
+    assert "pair sph/porous" in line and "acoustic" in line

@@ -19,6 +19,9 @@
 
 using namespace LAMMPS_NS;
 
+// the pair styles of the package (what pair hybrid may hold that answers DEMSPH keys)
+static const char *const PAIR_STYLES[] = {"granular/clump", "sph/porous"};
+
 std::vector<DEMSPH::Shared> DEMSPH::extract_all(LAMMPS *lmp, const char *key)
 {
   std::vector<Shared> out;
@@ -26,14 +29,17 @@ std::vector<DEMSPH::Shared> DEMSPH::extract_all(LAMMPS *lmp, const char *key)
   if (force->pair) {
     std::vector<std::pair<std::string, Pair *>> pairs;
     if (utils::strmatch(force->pair_style, "^hybrid")) {
-      // the n-th sub-style; pair_match returns the same one again when there is only one
+      // the sub-styles of pair hybrid by name (Force::pair_match with a pattern would return
+      // the hybrid style itself, whose extract() answers for its first sub-style only); n-th
+      // instance of a name; pair_match returns the same one again when there is only one
       std::set<Pair *> seen;
-      for (int n = 1;; n++) {
-        Pair *p = force->pair_match(".", 0, n);
-        if (!p || seen.count(p)) break;
-        seen.insert(p);
-        pairs.emplace_back(force->pair_match_ptr(p) ? force->pair_match_ptr(p) : "?", p);
-      }
+      for (const char *name : PAIR_STYLES)
+        for (int n = 1;; n++) {
+          Pair *p = force->pair_match(name, 1, n);
+          if (!p || seen.count(p)) break;
+          seen.insert(p);
+          pairs.emplace_back(name, p);
+        }
     } else
       pairs.emplace_back(force->pair_style, force->pair);
     for (auto &p : pairs) {

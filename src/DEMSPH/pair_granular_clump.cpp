@@ -499,7 +499,14 @@ void PairGranularClump::check_clump_data()
   double *radius = atom->radius;
   tagint *tag = atom->tag;
   tagint bad[2] = {0, 0};    // first atom with bad half-length, with bad axis
+  // only the bodies of the types this style sees (in pair hybrid, not e.g. SPH particles)
+  const int ntypes = atom->ntypes;
+  std::vector<int> seen(ntypes + 1, 0);
+  for (int t = 1; t <= ntypes; t++)
+    for (int u = 1; u <= ntypes; u++)
+      if (setflag[MIN(t, u)][MAX(t, u)]) seen[t] = 1;
   for (int i = 0; i < atom->nlocal; i++) {
+    if (!seen[atom->type[i]]) continue;
     const double a = cl[i][3];
     if ((a < 0.0 || a >= radius[i]) && !bad[0]) bad[0] = tag[i];
     if (a > 0.0) {
