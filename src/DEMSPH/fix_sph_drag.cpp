@@ -10,6 +10,12 @@
    sum_j phi_j = 1, so the interaction forces add up to zero to round-off.  Reactions on
    ghost fluid particles go to their owners by reverse communication.
 
+   Virial: each grain point - fluid particle pair (s, j) exchanges f_sj = phi_j F_s, so the
+   fix's virial is sum_(s,j) (x_s - x_j) (x) phi_j F_s, with x_s the application point of the
+   grain point (the centre, or the sphere centre with apply spheres).  The rank that owns the
+   grain tallies the whole pair in the global virial; per atom, half goes to the grain and
+   half to the fluid particle (to its owner by the reverse communication).
+
    The pressure-gradient (buoyancy) force -V grad p is not applied here: pair sph/porous
    gives it to every grain through its mixture volume form (with the exact reaction on the
    fluid), and adding it again would count it twice.
@@ -27,6 +33,7 @@
 #include "comm.h"
 #include "demsph_clump.h"
 #include "demsph_drag.h"
+#include "demsph_dtguard.h"
 #include "error.h"
 #include "force.h"
 #include "group.h"
@@ -55,7 +62,8 @@ static const char cite_sun2013[] =
 /* ----------------------------------------------------------------------
    fix ID group sph/drag [mu MU] [rhof RHO] [apply centre|spheres]
                          [diameter equivalent|sphere] [epsclamp E]
-                         [transition sharp|smooth] [dtcheck no|warn|error]
+                         [transition sharp|smooth] [property NAME|none]
+                         [dtcheck error|warn|no]
 ------------------------------------------------------------------------- */
 
 FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
@@ -69,9 +77,9 @@ FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
   diam_equivalent = 1;
   epsclamp = 0.3;
   transition = DEMSPH::DRAG_SHARP;
-  dtcheck = 1;
+  dtcheck = DEMSPH::DTCHECK_ERROR;
   warned = 0;
-  idx_rho = idx_eps = idx_cl = -1;
+  idx_rho = idx_eps = -1;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -103,10 +111,9 @@ FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
       else if (strcmp(val, "smooth") == 0) transition = DEMSPH::DRAG_SMOOTH;
       else error->all(FLERR, "Illegal fix sph/drag transition {}: must be sharp or smooth", val);
     } else if (strcmp(kw, "dtcheck") == 0) {
-      if (strcmp(val, "no") == 0) dtcheck = 0;
-      else if (strcmp(val, "warn") == 0) dtcheck = 1;
-      else if (strcmp(val, "error") == 0) dtcheck = 2;
-      else error->all(FLERR, "Illegal fix sph/drag dtcheck {}: must be no, warn or error", val);
+      dtcheck = DEMSPH::parse_dtcheck(lmp, "fix sph/drag", val);
+    } else if (strcmp(kw, "property") == 0) {
+      geom.parse(val);
     } else
       error->all(FLERR, "Unknown fix sph/drag keyword {}", kw);
     iarg += 2;
@@ -122,7 +129,11 @@ FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
   peratom_flag = 1;
   size_peratom_cols = 5;
   peratom_freq = 1;
-  comm_reverse = 4;
+  comm_reverse = 10;
+  comm_size = 4;
+  // virial of the drag pairs, in the thermo pressure by default (fix_modify virial no: out)
+  virial_global_flag = virial_peratom_flag = 1;
+  thermo_virial = 1;
   totals_done = 0;
   for (double &t : totals) t = 0.0;
   for (double &t : totals_all) t = 0.0;
@@ -133,6 +144,12 @@ FixSPHDrag::~FixSPHDrag()
 {
   memory->destroy(react);
   memory->destroy(fdrag);
+}
+
+// the time-step guard fix of the DEMSPH styles (never created from the constructor)
+void FixSPHDrag::post_constructor()
+{
+  DEMSPH::ensure_dtguard(lmp);
 }
 
 int FixSPHDrag::setmask()
@@ -148,7 +165,7 @@ void FixSPHDrag::grow()
   nmax = atom->nmax;
   memory->destroy(react);
   memory->destroy(fdrag);
-  memory->create(react, nmax, 4, "sph/drag:react");
+  memory->create(react, nmax, 10, "sph/drag:react");
   memory->create(fdrag, nmax, 5, "sph/drag:fdrag");
   array_atom = fdrag;
   for (int i = 0; i < nmax; i++)
@@ -175,8 +192,7 @@ void FixSPHDrag::init()
   idx_rho = atom->find_custom("rhobar", flag, cols);
   idx_eps = atom->find_custom("eps", flag, cols);
   if (idx_rho < 0 || idx_eps < 0) error->all(FLERR, "Fix sph/drag requires the per-atom fields of pair sph/porous");
-  idx_cl = atom->find_custom("clump", flag, cols);
-  if (idx_cl >= 0 && !(flag == 1 && cols == 4)) idx_cl = -1;
+  geom.init(lmp, true);
 
   // the group must hold grains (role solid) and nothing else
   int bad = 0, nsolid = 0;
@@ -204,25 +220,26 @@ void FixSPHDrag::setup(int vflag)
 
 /* ---------------------------------------------------------------------- */
 
-void FixSPHDrag::post_force(int)
+void FixSPHDrag::post_force(int vflag)
 {
+  v_init(vflag);
   grow();
   double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
-  double **omega = atom->omega;
   double **torque = atom->torque;
   double *rmass = atom->rmass;
-  double *radius = atom->radius;
   int *type = atom->type;
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   double *rho = atom->dvector[idx_rho];
   double *eps = atom->dvector[idx_eps];
-  double **cl = (idx_cl >= 0) ? atom->darray[idx_cl] : nullptr;
+  const auto cv = geom.view(atom);
+  comm_size = vflag_atom ? 10 : 4;
 
-  for (int i = 0; i < nall; i++) react[i][0] = react[i][1] = react[i][2] = react[i][3] = 0.0;
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < comm_size; k++) react[i][k] = 0.0;
   for (int i = 0; i < nlocal; i++)
     for (int k = 0; k < 5; k++) fdrag[i][k] = 0.0;
   for (double &t : totals) t = 0.0;
@@ -239,11 +256,9 @@ void FixSPHDrag::post_force(int)
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     if (!(mask[i] & groupbit)) continue;
-    const double a = cl ? cl[i][3] : 0.0;
-    const double R = radius[i] - a;
-    const double vol = DEMSPH::grain_volume(radius[i], a);
-    const double d = diam_equivalent ? cbrt(6.0 * vol / DEMSPH::PI) : 2.0 * R;
-    const int npt = (apply_spheres && a > 0.0) ? 2 : 1;
+    const double vol = cv.volume(i);
+    const double d = diam_equivalent ? cbrt(6.0 * vol / DEMSPH::PI) : 2.0 * cv.sphere_radius(i);
+    const int npt = apply_spheres ? cv.nspheres(i) : 1;
     const double vpt = vol / npt;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
@@ -253,12 +268,7 @@ void FixSPHDrag::post_force(int)
     for (int s = 0; s < npt; s++) {
       // the point: centre, or sphere centre x +/- a e with its lever arm r
       double r[3] = {0.0, 0.0, 0.0};
-      if (npt == 2) {
-        const double sg = (s == 0) ? a : -a;
-        r[0] = sg * cl[i][0];
-        r[1] = sg * cl[i][1];
-        r[2] = sg * cl[i][2];
-      }
+      if (npt == 2) cv.offset(i, s, r);
       const double xs[3] = {x[i][0] + r[0], x[i][1] + r[1], x[i][2] + r[2]};
 
       // pass 1: Shepard sums; the fluid neighbours and their weights are kept for pass 2
@@ -292,9 +302,8 @@ void FixSPHDrag::post_force(int)
       } else if (e > 1.0)
         e = 1.0;
       // slip velocity w = u_f - v_point, v_point = v + omega x r
-      const double vp[3] = {v[i][0] + omega[i][1] * r[2] - omega[i][2] * r[1],
-                            v[i][1] + omega[i][2] * r[0] - omega[i][0] * r[2],
-                            v[i][2] + omega[i][0] * r[1] - omega[i][1] * r[0]};
+      double vp[3];
+      cv.point_velocity(i, r, vp);
       const double w[3] = {u[0] * invS - vp[0], u[1] * invS - vp[1], u[2] * invS - vp[2]};
       const double wmag = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
       const DEMSPH::DragResult dr = DEMSPH::drag_law(e, wmag, d, mu, rhof, transition);
@@ -323,6 +332,20 @@ void FixSPHDrag::post_force(int)
         react[j][1] -= phi * F[1];
         react[j][2] -= phi * F[2];
         react[j][3] += phi * Klin;
+        if (evflag) {
+          // pair virial (x_s - x_j) (x) phi F (the force on the grain point)
+          const double del[3] = {xs[0] - x[j][0], xs[1] - x[j][1], xs[2] - x[j][2]};
+          const double fp[3] = {phi * F[0], phi * F[1], phi * F[2]};
+          const double vv[6] = {del[0] * fp[0], del[1] * fp[1], del[2] * fp[2],
+                                del[0] * fp[1], del[0] * fp[2], del[1] * fp[2]};
+          if (vflag_global)
+            for (int k = 0; k < 6; k++) virial[k] += vv[k];
+          if (vflag_atom)
+            for (int k = 0; k < 6; k++) {
+              vatom[i][k] += 0.5 * vv[k];
+              react[j][4 + k] += 0.5 * vv[k];    // the fluid's half, to its owner
+            }
+        }
       }
     }
     fdrag[i][0] = ftot[0];
@@ -335,8 +358,11 @@ void FixSPHDrag::post_force(int)
     totals[7] += nwith;
   }
 
-  // reactions on ghost fluid particles to their owners
-  comm->reverse_comm(this);
+  // reactions (and per-atom virials) on ghost fluid particles to their owners
+  comm->reverse_comm(this, comm_size);
+  if (vflag_atom)
+    for (int j = 0; j < nlocal; j++)
+      for (int k = 0; k < 6; k++) vatom[j][k] += react[j][4 + k];
 
   double dt_fluid = 1.0e300;
   for (int j = 0; j < nlocal; j++) {
@@ -351,7 +377,8 @@ void FixSPHDrag::post_force(int)
   }
   totals[9] = MIN(dt_grain, dt_fluid);
   totals_done = 0;
-  if (dtcheck && (update->setupflag || update->ntimestep % 100 == 0)) check_dt(totals[9]);
+  if (dtcheck != DEMSPH::DTCHECK_NO && (update->setupflag || update->ntimestep % 100 == 0))
+    check_dt(totals[9]);
 }
 
 /* ----------------------------------------------------------------------
@@ -364,8 +391,9 @@ void FixSPHDrag::check_dt(double dtlocal)
   MPI_Allreduce(&dtlocal, &dtmin, 1, MPI_DOUBLE, MPI_MIN, world);
   if (update->dt <= dtmin || warned) return;
   const auto mesg = fmt::format("Fix sph/drag: timestep {:.6g} exceeds the explicit drag limit {:.6g} "
-                                "(particle relaxation time; reduce the timestep)", update->dt, dtmin);
-  if (dtcheck == 2) error->all(FLERR, mesg);
+                                "(particle relaxation time; reduce the timestep, or run unprotected "
+                                "with dtcheck warn)", update->dt, dtmin);
+  if (dtcheck == DEMSPH::DTCHECK_ERROR) error->all(FLERR, mesg);
   if (comm->me == 0) error->warning(FLERR, mesg);
   warned = 1;
 }
@@ -391,12 +419,8 @@ double FixSPHDrag::compute_vector(int n)
 int FixSPHDrag::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
-  for (int i = first; i < first + n; i++) {
-    buf[m++] = react[i][0];
-    buf[m++] = react[i][1];
-    buf[m++] = react[i][2];
-    buf[m++] = react[i][3];
-  }
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < comm_size; k++) buf[m++] = react[i][k];
   return m;
 }
 
@@ -405,14 +429,22 @@ void FixSPHDrag::unpack_reverse_comm(int n, int *list, double *buf)
   int m = 0;
   for (int k = 0; k < n; k++) {
     const int j = list[k];
-    react[j][0] += buf[m++];
-    react[j][1] += buf[m++];
-    react[j][2] += buf[m++];
-    react[j][3] += buf[m++];
+    for (int c = 0; c < comm_size; c++) react[j][c] += buf[m++];
   }
 }
 
 double FixSPHDrag::memory_usage()
 {
-  return (double) nmax * 9 * sizeof(double);
+  double bytes = (double) nmax * 15 * sizeof(double);
+  if (vatom) bytes += (double) maxvatom * 6 * sizeof(double);
+  return bytes;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *FixSPHDrag::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
+  return nullptr;
 }

@@ -13,6 +13,7 @@ FixStyle(sph/drag,FixSPHDrag);
 #ifndef LMP_FIX_SPH_DRAG_H
 #define LMP_FIX_SPH_DRAG_H
 
+#include "demsph_clump_geometry.h"
 #include "demsph_kernel.h"
 #include "fix.h"
 
@@ -24,6 +25,7 @@ class FixSPHDrag : public Fix {
  public:
   FixSPHDrag(class LAMMPS *, int, char **);
   ~FixSPHDrag() override;
+  void post_constructor() override;
   int setmask() override;
   void init() override;
   void setup(int) override;
@@ -32,6 +34,7 @@ class FixSPHDrag : public Fix {
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
   double memory_usage() override;
+  void *extract(const char *, int &) override;
 
  protected:
   double mu, rhof;             // viscosity and fluid density of the drag law
@@ -40,17 +43,20 @@ class FixSPHDrag : public Fix {
   int diam_equivalent;         // 1: volume-equivalent diameter, 0: the sphere's
   double epsclamp;             // lower bound of the porosity in the drag law
   int transition;              // DEMSPH::DRAG_SHARP or DRAG_SMOOTH
-  int dtcheck;                 // 0 no, 1 warn, 2 error
+  int dtcheck;                 // DEMSPH::DTCHECK_NO, _WARN or _ERROR (default)
   int warned;
 
   class PairSPHPorous *pair;
   const DEMSPH::WendlandC2 *kernel;
   const int *role;
   class NeighList *list;
-  int idx_rho, idx_eps, idx_cl;
+  int idx_rho, idx_eps;
+  DEMSPH::ClumpGeometry geom{"Fix sph/drag"};    // grain points and their velocities
 
   int nmax;
-  double **react;     // per atom (local + ghost): reaction force (3), drag rate sum (1)
+  double **react;     // per atom (local + ghost): reaction force (3), drag rate sum (1),
+                      // per-atom virial (6) of ghost fluid particles (vflag_atom only)
+  int comm_size;      // values per atom in the reverse communication (4 or 10)
   double **fdrag;     // per atom (local): drag force on the grain (3), eps, |w|
   double totals[10], totals_all[10];
   int totals_done;

@@ -13,6 +13,13 @@
    F_a ~ -omega_a grad p: the fluid accelerates with -(1/rho_f) grad p (eq. 12), a grain feels
    -V grad p (Archimedes), every pair is antisymmetric (total momentum exact), and a uniform
    pressure cancels up to the partition-of-unity error of the particle distribution.
+
+   Virial (full list, every pair seen from both sides with the same symmetric s_ab, so
+   ev_tally_full gives each side half of r_ab (x) F_ab): pressure and viscous pair forces,
+   global and per atom.  Energy: the internal energy of the Tait fluid per fluid particle,
+     E_i = m_i int_rho0^rho_i p / rho^2 drho,  rho_i = rhobar_i / eps_i,
+         = (m_i / rho0) (r - 1) / r [ B (r - 1) (6 + 5r + 4r^2 + 3r^3 + 2r^4 + r^5) / 6 + pback ],
+   r = rho_i / rho0 (closed form of the integral, written without cancellation near r = 1).
 ------------------------------------------------------------------------- */
 
 #include "pair_sph_porous.h"
@@ -31,6 +38,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 using namespace LAMMPS_NS;
 
@@ -46,19 +54,12 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   comm_forward = 3;
   nextra = 2;
   pvector = new double[nextra];
-  h = rho0 = c0 = mu = lambda = 0.0;
-  epsmin = 0.2;
-  pback = 0.0;
-  wall_extrapolate = 0;
-  gvec[0] = gvec[1] = gvec[2] = 0.0;
-  lambda_set = 0;
-  visc_all = 1;
-  dtcheck = 1;
-  B = 0.0;
+  set_defaults();
   role = nullptr;
   idx_rho = idx_eps = idx_p = -1;
   vmax_seen = 0.0;
   amax = 0.0;
+  DEMSPH::ensure_dtguard(lmp);
 
   // per-atom fields for dumps, variables, computes and the Python module
   int flag, cols;
@@ -92,12 +93,32 @@ void PairSPHPorous::allocate()
 }
 
 /* ----------------------------------------------------------------------
+   every setting of pair_style at its default (a re-issued pair_style starts from here)
+------------------------------------------------------------------------- */
+
+void PairSPHPorous::set_defaults()
+{
+  h = rho0 = c0 = mu = lambda = 0.0;
+  epsmin = 0.2;
+  pback = 0.0;
+  wall_extrapolate = 0;
+  gvec[0] = gvec[1] = gvec[2] = 0.0;
+  lambda_set = 0;
+  visc_all = 1;
+  dtcheck = DEMSPH::DTCHECK_ERROR;
+  B = 0.0;
+  geom.reset();
+}
+
+/* ----------------------------------------------------------------------
    pair_style sph/porous h H rho0 R c0 C mu MU [lambda L] [viscosity all|approaching]
-                         [epsmin E] [dtcheck no|warn|error]
+                         [wall summation|extrapolate] [gravity gx gy gz] [pback P]
+                         [epsmin E] [property NAME|none] [dtcheck error|warn|no]
 ------------------------------------------------------------------------- */
 
 void PairSPHPorous::settings(int narg, char **arg)
 {
+  set_defaults();
   double hv = -1.0, rv = -1.0, cv = -1.0, mv = -1.0;
   int iarg = 0;
   while (iarg < narg) {
@@ -140,10 +161,9 @@ void PairSPHPorous::settings(int narg, char **arg)
       if (epsmin <= 0.0 || epsmin > 1.0)
         error->all(FLERR, "Illegal pair_style sph/porous epsmin {}: must be in (0,1]", val);
     } else if (strcmp(kw, "dtcheck") == 0) {
-      if (strcmp(val, "no") == 0) dtcheck = 0;
-      else if (strcmp(val, "warn") == 0) dtcheck = 1;
-      else if (strcmp(val, "error") == 0) dtcheck = 2;
-      else error->all(FLERR, "Illegal pair_style sph/porous dtcheck {}: must be no, warn or error", val);
+      dtcheck = DEMSPH::parse_dtcheck(lmp, "pair_style sph/porous", val);
+    } else if (strcmp(kw, "property") == 0) {
+      geom.parse(val);
     } else
       error->all(FLERR, "Unknown pair_style sph/porous keyword {}", kw);
     iarg += 2;
@@ -212,23 +232,60 @@ void PairSPHPorous::init_style()
   if (!kernel.set(h, domain->dimension))
     error->all(FLERR, "Pair sph/porous: cannot set up the kernel for h = {} in {}d", h, domain->dimension);
   find_fields();
-  int nfluid = 0;
-  for (int t = 1; t <= atom->ntypes; t++)
+  int nfluid = 0, nsolid = 0;
+  for (int t = 1; t <= atom->ntypes; t++) {
     if (role[t] == FLUID) nfluid++;
+    if (role[t] == SOLID) nsolid++;
+  }
   if (!nfluid) error->all(FLERR, "Pair sph/porous: no atom type has the role fluid");
+  // the viscous force reads the velocities of ghost particles
+  if (!comm->ghost_velocity)
+    error->all(FLERR, "Pair sph/porous requires comm_modify vel yes (the viscosity reads the "
+               "velocities of ghost particles)");
+  check_particle_radii();
   neighbor->add_request(this, NeighConst::REQ_FULL);
+
+  // the grains' geometry (solid volume); needed as soon as a type is a solid
+  geom.init(lmp, nsolid > 0);
 
   // largest clump half-length a of the grains: solid-fluid pairs get the cutoff 2h + a so
   // that fix sph/drag (apply spheres) finds every fluid particle within 2h of a sphere centre
-  int flag, cols;
-  const int idx_cl = atom->find_custom("clump", flag, cols);
+  const auto cv = geom.view(atom);
   double amax_local = 0.0;
-  if (idx_cl >= 0 && flag == 1 && cols == 4) {
-    double **cl = atom->darray[idx_cl];
-    for (int i = 0; i < atom->nlocal; i++)
-      if (role[atom->type[i]] == SOLID) amax_local = MAX(amax_local, cl[i][3]);
-  }
+  for (int i = 0; i < atom->nlocal; i++)
+    if (role[atom->type[i]] == SOLID) amax_local = MAX(amax_local, cv.half_length(i));
   MPI_Allreduce(&amax_local, &amax, 1, MPI_DOUBLE, MPI_MAX, world);
+
+  // stable time step (checked by fix DEMSPH/DTGUARD at the setup of every run): acoustic CFL
+  // 0.25 h / c0 and viscous limit 0.125 h^2 / nu with nu = lambda h c0 / 10
+  dtlimits.mode = dtcheck;
+  dtlimits.clear();
+  dtlimits.add(0.25 * h / c0, "acoustic limit 0.25 h/c0");
+  const double nu = lambda * h * c0 / 10.0;
+  if (nu > 0.0) dtlimits.add(0.125 * h * h / nu, "viscous limit 0.125 h^2/nu, nu = lambda h c0/10");
+}
+
+/* ----------------------------------------------------------------------
+   fluid and boundary particles are points of the SPH discretisation: a radius larger than
+   h (e.g. the default diameter 1 of create_atoms) would inflate every size-based neighbor
+   list and the contact cutoffs of granular styles, and is always a set-up error
+------------------------------------------------------------------------- */
+
+void PairSPHPorous::check_particle_radii()
+{
+  const int ntypes = atom->ntypes;
+  std::vector<double> rloc(ntypes + 1, 0.0), rall(ntypes + 1, 0.0);
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int t = atom->type[i];
+    if (role[t] == FLUID || role[t] == BOUNDARY) rloc[t] = MAX(rloc[t], atom->radius[i]);
+  }
+  MPI_Allreduce(rloc.data(), rall.data(), ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
+  for (int t = 1; t <= ntypes; t++)
+    if (rall[t] > h)
+      error->all(FLERR, "Pair sph/porous: type {} ({}) has particles of radius {} > h = {}: SPH "
+                 "particles are points for the neighbor lists; give them a small diameter, e.g. "
+                 "'set type {} diameter 0' (set diameter keeps the mass)",
+                 t, role[t] == FLUID ? "fluid" : "boundary", rall[t], h, t);
 }
 
 double PairSPHPorous::init_one(int i, int j)
@@ -239,29 +296,6 @@ double PairSPHPorous::init_one(int i, int j)
   if (ri == NONE || rj == NONE) return 0.0;
   if ((ri == SOLID) != (rj == SOLID)) return kernel.cut + amax;
   return kernel.cut;
-}
-
-/* ----------------------------------------------------------------------
-   stability guard: acoustic CFL 0.25 h / c0 and viscous limit 0.125 h^2 / nu
-------------------------------------------------------------------------- */
-
-void PairSPHPorous::setup()
-{
-  if (!dtcheck) return;
-  const double dt = update->dt;
-  const double nu = lambda * h * c0 / 10.0;
-  const double dt_acoustic = 0.25 * h / c0;
-  const double dt_visc = (nu > 0.0) ? 0.125 * h * h / nu : 1.0e300;
-  std::string mesg;
-  if (dt > dt_acoustic)
-    mesg = fmt::format("Pair sph/porous: timestep {:.6g} exceeds the acoustic limit 0.25 h / c0 = {:.6g}",
-                       dt, dt_acoustic);
-  else if (dt > dt_visc)
-    mesg = fmt::format("Pair sph/porous: timestep {:.6g} exceeds the viscous limit 0.125 h^2 / nu = {:.6g}",
-                       dt, dt_visc);
-  if (mesg.empty()) return;
-  if (dtcheck == 2) error->all(FLERR, mesg);
-  if (comm->me == 0) error->warning(FLERR, mesg);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -280,15 +314,9 @@ void PairSPHPorous::compute(int eflag, int vflag)
   double *pf = atom->dvector[idx_p];
 
   // solid volume carried by grain atom k, placed at its centre: the union volume of a
-  // clump (d2_clump), else the sphere's (radius and d2_clump are border-communicated)
-  int flag, cols;
-  const int idx_cl = atom->find_custom("clump", flag, cols);
-  double **cl = (idx_cl >= 0 && flag == 1 && cols == 4) ? atom->darray[idx_cl] : nullptr;
-  auto volume = [&](int k) {
-    const double r = atom->radius[k];
-    const double a = cl ? cl[k][3] : 0.0;
-    return DEMSPH::grain_volume(r, a);
-  };
+  // clump, else the sphere's (radius and the clump array are border-communicated)
+  const auto cv = geom.view(atom);
+  auto volume = [&](int k) { return cv.volume(k); };
 
   const int inum = list->inum;
   int *ilist = list->ilist;
@@ -332,7 +360,17 @@ void PairSPHPorous::compute(int eflag, int vflag)
     const double ratio = rsum / (e * rho0);
     const double r2 = ratio * ratio;
     pf[i] = B * (r2 * r2 * r2 * ratio - 1.0) + pback;
-    if (ri == FLUID) nfluid += 1.0;
+    if (ri == FLUID) {
+      nfluid += 1.0;
+      if (eflag_either) {
+        // internal energy m int_rho0^rho p / rho^2 drho of the Tait law (header comment)
+        const double r = ratio, d = ratio - 1.0;
+        const double poly = 6.0 + r * (5.0 + r * (4.0 + r * (3.0 + r * (2.0 + r))));
+        const double ei = rmass[i] / rho0 * d / r * (B * d * poly / 6.0 + pback);
+        if (eflag_global) eng_vdwl += ei;
+        if (eflag_atom) eatom[i] += ei;
+      }
+    }
   }
   comm->forward_comm(this);
 
@@ -418,6 +456,8 @@ void PairSPHPorous::compute(int eflag, int vflag)
       fx += s * dx;
       fy += s * dy;
       fz += s * dz;
+      // force on i is s (dx, dy, dz); j's own list gives the other half of the pair
+      if (vflag_either) ev_tally_full(i, 0.0, 0.0, s, dx, dy, dz);
     }
     f[i][0] += fx;
     f[i][1] += fy;
@@ -427,7 +467,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
   pvector[1] = nfluid;
 
   // velocity guard: c0 >= 10 |u|max keeps density variations below 1 %
-  if (dtcheck && update->ntimestep % 100 == 0) {
+  if (dtcheck != DEMSPH::DTCHECK_NO && update->ntimestep % 100 == 0) {
     double vmax = sqrt(vmax2), all;
     MPI_Allreduce(&vmax, &all, 1, MPI_DOUBLE, MPI_MAX, world);
     if (all > 0.1 * c0 && all > 1.01 * vmax_seen && comm->me == 0)
@@ -488,24 +528,34 @@ void PairSPHPorous::read_restart(FILE *fp)
 void PairSPHPorous::write_restart_settings(FILE *fp)
 {
   double d[11] = {h, rho0, c0, mu, lambda, epsmin, B, pback, gvec[0], gvec[1], gvec[2]};
-  int n[4] = {lambda_set, visc_all, dtcheck, wall_extrapolate};
+  // the clump property: kept only if it was given explicitly (length 0 otherwise)
+  const std::string prop = geom.is_explicit() ? geom.property() : std::string();
+  int n[5] = {lambda_set, visc_all, dtcheck, wall_extrapolate, (int) prop.size()};
   fwrite(d, sizeof(double), 11, fp);
-  fwrite(n, sizeof(int), 4, fp);
+  fwrite(n, sizeof(int), 5, fp);
+  if (n[4]) fwrite(prop.c_str(), sizeof(char), n[4], fp);
 }
 
 void PairSPHPorous::read_restart_settings(FILE *fp)
 {
   double d[11];
-  int n[4];
+  int n[5];
   if (comm->me == 0) {
     utils::sfread(FLERR, d, sizeof(double), 11, fp, nullptr, error);
-    utils::sfread(FLERR, n, sizeof(int), 4, fp, nullptr, error);
+    utils::sfread(FLERR, n, sizeof(int), 5, fp, nullptr, error);
   }
   MPI_Bcast(d, 11, MPI_DOUBLE, 0, world);
-  MPI_Bcast(n, 4, MPI_INT, 0, world);
+  MPI_Bcast(n, 5, MPI_INT, 0, world);
+  std::vector<char> prop(n[4] + 1, '\0');
+  if (n[4] > 0) {
+    if (comm->me == 0) utils::sfread(FLERR, prop.data(), sizeof(char), n[4], fp, nullptr, error);
+    MPI_Bcast(prop.data(), n[4], MPI_CHAR, 0, world);
+  }
+  set_defaults();
   h = d[0], rho0 = d[1], c0 = d[2], mu = d[3], lambda = d[4], epsmin = d[5], B = d[6], pback = d[7];
   gvec[0] = d[8], gvec[1] = d[9], gvec[2] = d[10];
   lambda_set = n[0], visc_all = n[1], dtcheck = n[2], wall_extrapolate = n[3];
+  if (n[4] > 0) geom.parse(prop.data());
 }
 
 /* ---------------------------------------------------------------------- */
@@ -519,6 +569,11 @@ void *PairSPHPorous::extract(const char *str, int &dim)
   if (strcmp(str, "c0") == 0) return (void *) &c0;
   if (strcmp(str, "mu") == 0) return (void *) &mu;
   if (strcmp(str, "amax") == 0) return (void *) &amax;
+  if (strcmp(str, "lambda") == 0) return (void *) &lambda;
+  if (strcmp(str, "pback") == 0) return (void *) &pback;
+  if (strcmp(str, "epsmin") == 0) return (void *) &epsmin;
+  if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
+  if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
   if (strcmp(str, "role") == 0) {
     dim = 1;
     return (void *) role;

@@ -13,6 +13,8 @@ PairStyle(sph/porous,PairSPHPorous);
 #ifndef LMP_PAIR_SPH_POROUS_H
 #define LMP_PAIR_SPH_POROUS_H
 
+#include "demsph_clump_geometry.h"
+#include "demsph_dtguard.h"
 #include "demsph_kernel.h"
 #include "pair.h"
 
@@ -29,7 +31,6 @@ class PairSPHPorous : public Pair {
   void coeff(int, char **) override;
   void init_style() override;
   double init_one(int, int) override;
-  void setup() override;
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
   void write_restart_settings(FILE *) override;
@@ -39,10 +40,12 @@ class PairSPHPorous : public Pair {
   void *extract(const char *, int &) override;
 
   DEMSPH::WendlandC2 kernel;    // the one kernel object (fetched by other DEMSPH styles)
+  DEMSPH::ClumpGeometry geom{"Pair sph/porous"};    // solid volume of the grains
+  DEMSPH::DtLimits dtlimits;    // acoustic and viscous limits (read by fix DEMSPH/DTGUARD)
 
  protected:
   double h, rho0, c0, mu, lambda, epsmin, pback;
-  int lambda_set, visc_all, dtcheck;
+  int lambda_set, visc_all, dtcheck;    // dtcheck: DEMSPH::DTCHECK_NO, _WARN, _ERROR
   int wall_extrapolate;            // boundary pressure: 0 summation + Tait, 1 extrapolated
   double gvec[3];                  // gravity for the extrapolated wall pressure
   int *role;                       // per type: NONE, FLUID, BOUNDARY, SOLID
@@ -53,6 +56,8 @@ class PairSPHPorous : public Pair {
 
   void allocate();
   void find_fields();
+  void set_defaults();
+  void check_particle_radii();
 };
 
 }    // namespace LAMMPS_NS
