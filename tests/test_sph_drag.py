@@ -42,7 +42,7 @@ set type 1 diameter 1e-4
 set type 1 mass 8e-6
 set type 2 diameter ${D}
 set type 2 density 2650
-pair_style sph/porous h 4e-3 rho0 1000 c0 3 mu 1e-3
+pair_style sph/porous h 4e-3 rho0 1000 c0 3 mu 1e-3 property none
 pair_coeff * * fluid solid
 neighbor 4e-4 bin
 run 0
@@ -110,7 +110,7 @@ set type 1 diameter 1e-4
 set type 1 mass 8e-6
 set type 2 diameter 0.5e-3
 set type 2 density 2650
-pair_style sph/porous h 4e-3 rho0 1000 c0 3 mu ${mu}
+pair_style sph/porous h 4e-3 rho0 1000 c0 3 mu ${mu} property none
 pair_coeff * * fluid solid
 neighbor 4e-4 bin
 run 0
@@ -371,7 +371,7 @@ set type 2 diameter 1e-3
 set type 2 density 2650
 neighbor 4e-4 bin
 """
-SPH = "pair_style sph/porous h 2e-3 rho0 1000 c0 3 mu 1e-3\npair_coeff * * fluid solid\n"
+SPH = "pair_style sph/porous h 2e-3 rho0 1000 c0 3 mu 1e-3 property none\npair_coeff * * fluid solid\n"
 
 
 @pytest.mark.parametrize("body,msg", [
@@ -381,7 +381,7 @@ SPH = "pair_style sph/porous h 2e-3 rho0 1000 c0 3 mu 1e-3\npair_coeff * * fluid
     (SPH + "group none empty\nfix d none sph/drag\nrun 0\n", "contains no grains"),
     (SPH + "fix d grains sph/drag mu 0\n", "mu 0: must be > 0"),
     (SPH + "fix d grains sph/drag mu -1e-3\n", "must be > 0"),
-    ("pair_style sph/porous h 2e-3 rho0 1000 c0 3 lambda 0.1\npair_coeff * * fluid solid\n"
+    ("pair_style sph/porous h 2e-3 rho0 1000 c0 3 lambda 0.1 property none\npair_coeff * * fluid solid\n"
      "fix d grains sph/drag\nrun 0\n", "set fix sph/drag mu > 0"),
     (SPH + "fix d grains sph/drag rhof -5\n", "rhof -5"),
     (SPH + "fix d grains sph/drag epsclamp 1.5\n", "epsclamp 1.5"),
@@ -392,7 +392,7 @@ SPH = "pair_style sph/porous h 2e-3 rho0 1000 c0 3 mu 1e-3\npair_coeff * * fluid
     (SPH + "fix d grains sph/drag colour red\n", "Unknown fix sph/drag keyword colour"),
     (SPH + "fix d grains sph/drag mu\n", "needs a value"),
     (SPH.replace("comm_modify", "") + "comm_modify vel no\nfix d grains sph/drag\nrun 0\n", "comm_modify vel yes"),
-    (SPH + "fix d grains sph/drag dtcheck error\ntimestep 1.0\nrun 0\n", "exceeds the explicit drag limit"),
+    (SPH + "fix d grains sph/drag mu 10\ntimestep 1e-4\nrun 0\n", "exceeds the explicit drag limit"),
 ])
 def test_bad_input_gives_clear_error(tmp_path, body, msg):
     with pytest.raises(RuntimeError) as exc:
@@ -414,7 +414,8 @@ def test_atom_style_without_omega_is_refused(tmp_path):
 def test_time_step_guard_warns(tmp_path):
     """dt above the explicit drag limit min(m_k / K_k, m_j / sum_k phi_jk K_k) warns (the
     settling grain of d = 0.5 mm in mu = 0.05: limit 7.1e-4 s, relaxation time 7.4e-4 s)."""
-    inp = SETTLE.replace("run ${n}", "run 2\n")
+    inp = SETTLE.replace("run ${n}", "run 2\n").replace("sph/drag\n", "sph/drag dtcheck warn\n")
+    inp = inp.replace("property none\n", "property none dtcheck warn\n")    # 2e-3 > 0.25 h/c0 too
     log = run_lmp(inp, tmp_path, 1, variables={"mu": 0.05, "dt": 2e-3, "n": 2})
     assert "exceeds the explicit drag limit" in log
 

@@ -98,7 +98,7 @@ variable ux atom 0.05*sin(id*12.9898)
 variable uy atom 0.05*sin(id*78.233)
 variable uz atom 0.05*sin(id*37.719)
 velocity all set v_ux v_uy v_uz
-pair_style sph/porous h 1.5e-3 rho0 1000 c0 10 mu 1e-3 pback 1000
+pair_style sph/porous h 1.5e-3 rho0 1000 c0 10 mu 1e-3 pback 1000 property none
 pair_coeff * * fluid solid
 neighbor 0.3e-3 bin
 fix nve all nve
@@ -176,9 +176,10 @@ BAD = {
                       "no atom type has the role fluid"),
     "missing coefficients": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\nrun 0\n",
                              "pair coeffs are not set"),
-    "time step too large": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 dtcheck error\n"
+    "time step too large": ("comm_modify vel yes\nset type 1 diameter 1e-4\n"
+                            "pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 property none\n"
                             "pair_coeff * * fluid solid\nset type 1 mass 1e-6\ntimestep 1e-4\nrun 0\n",
-                            "exceeds the acoustic limit"),
+                            "exceeds the stable limit 2.5e-05 of pair sph/porous (acoustic limit"),
 }
 
 

@@ -139,7 +139,7 @@ group grains type 3
 variable B equal 9*1000/7
 set group all mass $(1000*v_dx^3)
 set type 3 density 2650
-pair_style sph/porous h ${hh} rho0 1000 c0 3 mu 0.05 pback 0
+pair_style sph/porous h ${hh} rho0 1000 c0 3 mu 0.05 pback 0 property none
 pair_coeff * * fluid boundary solid
 neighbor $(0.2*v_dx) bin
 compute p all pair sph/porous
