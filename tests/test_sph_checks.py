@@ -281,3 +281,21 @@ def test_guard_fix_is_created_once():
         assert ids.count("DEMSPH_DTGUARD") == 1, ids
     finally:
         L.close()
+
+
+def test_restart_keeps_an_explicit_property_name(tmp_path):
+    """write_restart with 'property geom', read_restart, the property/atom fix re-specified:
+    the pair reads d2_geom again (the name is part of the pair's restart settings) and the
+    porosity is the same as before the restart.  Without the name the restarted pair would
+    look for d2_clump and stop."""
+    text, s, R, a = clump_lattice("fix g all property/atom d2_geom 4 ghost yes", "property geom",
+                                  _set_axis("d2_geom"))
+    run_lmp(text + "run 0\nwrite_dump all custom a.dump id d_eps modify sort id format float %.17g\n"
+            "write_restart r.restart\n", tmp_path, 1)
+    run_lmp("read_restart r.restart\nfix g all property/atom d2_geom 4 ghost yes\n"
+            "run 0\nwrite_dump all custom b.dump id d_eps modify sort id format float %.17g\n",
+            tmp_path, 1)
+    from conftest import read_dump
+    ea, eb = read_dump(tmp_path / "a.dump"), read_dump(tmp_path / "b.dump")
+    np.testing.assert_allclose(eb["d_eps"], ea["d_eps"], rtol=1e-14)
+    assert ea["d_eps"].max() == pytest.approx(1 - union_volume(R, a) / s**3, rel=0.01)
