@@ -193,3 +193,21 @@ def test_guard_and_property_see_every_hybrid_sub_style(tmp_path):
     line = next(l for l in log.splitlines() if l.startswith("DEMSPH time step"))
     assert "pair granular/clump contact springs" in line
     assert "pair sph/porous" in line and "acoustic" in line
+
+
+def test_unintegrated_bodies_are_walls():
+    """A floor of light spheres that no fix moves is a wall for the guard (w = 0), as one in
+    a fix freeze group: the binding limit is that of the integrated clumps."""
+    L = new_lammps()
+    pile(L, kn=5e6, dt=1e-7)
+    L.command("set_clump floor diameter 2.0e-3 single density 2650")    # lighter than a clump
+    L.command("run 0")
+    with_freeze = L.extract_fix("DEMSPH_DTGUARD", 0, 0)
+    L.command("unfix fr")
+    L.command("run 0")
+    assert L.extract_fix("DEMSPH_DTGUARD", 0, 0) == pytest.approx(with_freeze, rel=1e-12)
+    # integrating the floor too makes its light spheres the most agile bodies
+    L.command("fix nvef floor nve/clump")
+    L.command("run 0")
+    assert L.extract_fix("DEMSPH_DTGUARD", 0, 0) < 0.999 * with_freeze
+    L.close()

@@ -557,15 +557,23 @@ double PairGranularClump::init_one(int i, int j)
    oscillator of frequency sqrt(k (w_i + w_j)), and velocity Verlet is stable for
    dt < dt_crit = 2 / sqrt(k_max (w_i + w_j)); we bound w_i + w_j by 2 w_max.
    A body with z contacts lowers the limit by up to sqrt(z): hence dtsafety (default 0.5).
+   Bodies that no time-integrating fix moves (and frozen ones) are walls: w = 0.
 ------------------------------------------------------------------------- */
 
 void PairGranularClump::timestep_limit()
 {
   dtlimits.clear();
   double wmax = 0.0;
+  // bodies that some fix integrates (all of them if none does, e.g. before the integrator
+  // is defined); a body no fix moves is a wall, as one in a fix freeze group
+  int moving_bits = 0;
+  for (const auto &ifix : modify->get_fix_list())
+    if (ifix->time_integrate) moving_bits |= ifix->groupbit;
+  if (!moving_bits) moving_bits = ~0;
   double **cl = geom.view(atom).cl;
   for (int i = 0; i < atom->nlocal; i++) {
     if ((atom->mask[i] & freeze_group_bit) || atom->rmass[i] <= 0.0) continue;
+    if (!(atom->mask[i] & moving_bits)) continue;    // no fix moves it: a wall
     // only bodies this style sees (in pair hybrid, e.g. not the SPH particles)
     if (!setflag[atom->type[i]][atom->type[i]]) continue;
     const double m = atom->rmass[i], r = atom->radius[i];
