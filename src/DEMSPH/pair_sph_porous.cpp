@@ -262,7 +262,10 @@ void PairSPHPorous::init_style()
   dtlimits.clear();
   dtlimits.add(0.25 * h / c0, "acoustic limit 0.25 h/c0");
   const double nu = lambda * h * c0 / 10.0;
-  if (nu > 0.0) dtlimits.add(0.125 * h * h / nu, "viscous limit 0.125 h^2/nu, nu = lambda h c0/10");
+  if (nu > 0.0)
+    dtlimits.add(0.125 * h * h / nu,
+                 fmt::format("viscous limit 0.125 h^2/nu, nu = lambda h c0/10 = {:.6g} (mu/rho0 "
+                             "when mu is given)", nu));
 }
 
 /* ----------------------------------------------------------------------
