@@ -8,6 +8,7 @@
 #include "error.h"
 #include "potential_file_reader.h"
 #include "tokenizer.h"
+#include "utils.h"
 
 #include <cstring>
 #include <mpi.h>
@@ -49,4 +50,36 @@ DEMSPH::Material DEMSPH::read_material(LAMMPS *lmp, const std::string &file,
                     "0 <= zeta < 1, density > 0",
                     name, style, file);
   return m;
+}
+
+int DEMSPH::parse_contact_coeffs(LAMMPS *lmp, int narg, char **arg, int iarg, const char *style,
+                                 ContactCoeffs &c)
+{
+  Error *error = lmp->error;
+  c = {-1.0, -1.0, -1.0, 0.0, 0.0};
+  const int start = iarg;
+  while (iarg < narg) {
+    const char *kw = arg[iarg];
+    double *slot = nullptr;
+    if (strcmp(kw, "kn") == 0) slot = &c.kn;
+    else if (strcmp(kw, "kt") == 0) slot = &c.kt;
+    else if (strcmp(kw, "mu") == 0) slot = &c.mu;
+    else if (strcmp(kw, "dampn") == 0) slot = &c.zn;
+    else if (strcmp(kw, "dampt") == 0) slot = &c.zt;
+    else break;
+    if (iarg + 2 > narg) error->all(FLERR, "{} keyword {} needs a value", style, kw);
+    const double val = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    if (slot == &c.kn && val <= 0.0)
+      error->all(FLERR, "Illegal {} value {} for kn: must be > 0", style, arg[iarg + 1]);
+    if ((slot == &c.kt || slot == &c.mu) && val < 0.0)
+      error->all(FLERR, "Illegal {} value {} for {}: must be >= 0", style, arg[iarg + 1], kw);
+    if ((slot == &c.zn || slot == &c.zt) && (val < 0.0 || val >= 1.0))
+      error->all(FLERR, "Illegal {} value {} for {}: must be in [0,1)", style, arg[iarg + 1], kw);
+    *slot = val;
+    iarg += 2;
+  }
+  if (c.kn < 0.0) error->all(FLERR, "{}: missing kn (coefficients kn KN kt KT mu MU)", style);
+  if (c.kt < 0.0) error->all(FLERR, "{}: missing kt (coefficients kn KN kt KT mu MU)", style);
+  if (c.mu < 0.0) error->all(FLERR, "{}: missing mu (coefficients kn KN kt KT mu MU)", style);
+  return iarg - start;
 }

@@ -29,6 +29,14 @@ namespace DEMSPH {
   Material read_material(LAMMPS *lmp, const std::string &file, const std::string &name,
                          const char *style);
 
+  // inline contact coefficients "kn KN kt KT mu MU [dampn Z] [dampt Z]" (any order) from
+  // arg[iarg]; stops at the first word that is not one of these keywords and returns the
+  // number of words read.  Errors name the style, the keyword and the value; kn, kt and mu
+  // are required.  The syntax of pair_coeff granular/clump (pair_granular_clump.cpp, which
+  // still has its own copy of this loop) for the styles that take coefficients inline.
+  int parse_contact_coeffs(LAMMPS *lmp, int narg, char **arg, int iarg, const char *style,
+                           ContactCoeffs &c);
+
 }    // namespace DEMSPH
 }    // namespace LAMMPS_NS
 

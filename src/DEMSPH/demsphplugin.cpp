@@ -13,6 +13,7 @@
 #include "fix_membrane_wall.h"
 #include "fix_nve_clump.h"
 #include "fix_sph_drag.h"
+#include "fix_wall_clump.h"
 #include "pair_granular_clump.h"
 #include "pair_sph_porous.h"
 #include "set_clump.h"
@@ -41,6 +42,10 @@ static Fix *membrane_wall_creator(LAMMPS *lmp, int argc, char **argv)
 static Fix *sph_drag_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixSPHDrag(lmp, argc, argv);
+}
+static Fix *wall_clump_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixWallClump(lmp, argc, argv);
 }
 static Fix *dtguard_creator(LAMMPS *lmp, int argc, char **argv)
 {
@@ -97,6 +102,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "membrane/wall";
   plugin.info = "DEMSPH flexible membrane and platens of a triaxial specimen";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &membrane_wall_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "wall/clump";
+  plugin.info = "DEMSPH rigid walls touching each sphere of a clump with the grain contact law";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_clump_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "fix";
