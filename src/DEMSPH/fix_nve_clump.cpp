@@ -17,6 +17,7 @@
 #include "fix_nve_clump.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "demsph_clump.h"
 #include "demsph_contact.h"
 #include "error.h"
@@ -42,6 +43,9 @@ FixNVEClump::FixNVEClump(LAMMPS *lmp, int narg, char **arg) :
   jcache = nullptr;
   maxcache = 0;
   adapt_refresh = 0;
+  damped_state = 0;
+  redamp_pending = 0;
+  restart_global = 1;
   time_integrate = 1;
   dynamic_group_allow = 1;
   vector_flag = 1;
@@ -67,10 +71,26 @@ FixNVEClump::FixNVEClump(LAMMPS *lmp, int narg, char **arg) :
   if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
     error->all(FLERR, "Fix nve/clump requires atom attributes radius, rmass, omega, torque "
                "(atom_style sphere)");
+
+  // damping: per-atom signs of the last damped step (exchange, restart)
+  dsign = nullptr;
+  if (alpha > 0.0) {
+    restart_peratom = 1;
+    maxexchange = 6;
+    FixNVEClump::grow_arrays(atom->nmax);
+    atom->add_callback(Atom::GROW);
+    atom->add_callback(Atom::RESTART);
+    for (int i = 0; i < atom->nlocal; i++) FixNVEClump::set_arrays(i);
+  }
 }
 
 FixNVEClump::~FixNVEClump()
 {
+  if (dsign) {
+    atom->delete_callback(id, Atom::GROW);
+    atom->delete_callback(id, Atom::RESTART);
+  }
+  memory->destroy(dsign);
   memory->destroy(jcache);
 }
 
@@ -139,6 +159,107 @@ void FixNVEClump::bad_body(int i)
 void FixNVEClump::setup(int)
 {
   refresh_cache();
+  // at the first step of the run, when every fix has added its set-up force
+  redamp_pending = (alpha > 0.0 && damped_state) ? 1 : 0;
+}
+
+/* ----------------------------------------------------------------------
+   Cundall damping across a run boundary.  Within a run, the damped force of final_integrate
+   (damped with the signs of the half-step velocity and spin) also drives the next first
+   kick.  A new run (or a restart) recomputes the forces undamped at its set-up, so without
+   more "run N; run N" would differ from "run 2N".  The signs are not a function of the
+   state at the run boundary (two signs can be consistent with the full-step velocity), so
+   final_integrate stores them per atom (dsign, with exchange and restart), and the first
+   step of the next run damps the set-up forces with them, after every fix has added its
+   set-up force.  A scene without damping allocates nothing.
+------------------------------------------------------------------------- */
+
+static inline double sgn(double x)
+{
+  return (x > 0.0) ? 1.0 : ((x < 0.0) ? -1.0 : 0.0);
+}
+
+void FixNVEClump::redamp_setup_forces()
+{
+  double **f = atom->f;
+  double **torque = atom->torque;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    for (int d = 0; d < 3; d++) {
+      f[i][d] = DEMSPH::local_damping(f[i][d], dsign[i][d], alpha);
+      torque[i][d] = DEMSPH::local_damping(torque[i][d], dsign[i][3 + d], alpha);
+    }
+  }
+}
+
+void FixNVEClump::grow_arrays(int nmax)
+{
+  memory->grow(dsign, nmax, 6, "nve/clump:dsign");
+}
+
+void FixNVEClump::copy_arrays(int i, int j, int)
+{
+  for (int k = 0; k < 6; k++) dsign[j][k] = dsign[i][k];
+}
+
+void FixNVEClump::set_arrays(int i)
+{
+  for (int k = 0; k < 6; k++) dsign[i][k] = 0.0;
+}
+
+int FixNVEClump::pack_exchange(int i, double *buf)
+{
+  for (int k = 0; k < 6; k++) buf[k] = dsign[i][k];
+  return 6;
+}
+
+int FixNVEClump::unpack_exchange(int nlocal, double *buf)
+{
+  for (int k = 0; k < 6; k++) dsign[nlocal][k] = buf[k];
+  return 6;
+}
+
+int FixNVEClump::pack_restart(int i, double *buf)
+{
+  buf[0] = 7;
+  for (int k = 0; k < 6; k++) buf[1 + k] = dsign[i][k];
+  return 7;
+}
+
+void FixNVEClump::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  for (int k = 0; k < 6; k++) dsign[nlocal][k] = extra[nlocal][m++];
+}
+
+int FixNVEClump::maxsize_restart()
+{
+  return 7;
+}
+
+int FixNVEClump::size_restart(int)
+{
+  return 7;
+}
+
+void FixNVEClump::write_restart(FILE *fp)
+{
+  const int flag = (alpha > 0.0 && damped_state) ? 1 : 0;
+  if (comm->me == 0) {
+    int size = sizeof(int);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(&flag, sizeof(int), 1, fp);
+  }
+}
+
+void FixNVEClump::restart(char *buf)
+{
+  damped_state = *((int *) buf);
 }
 
 void FixNVEClump::setup_post_neighbor()
@@ -257,6 +378,10 @@ void FixNVEClump::initial_integrate(int /*vflag*/)
   double *rmass = atom->rmass;
   int *mask = atom->mask;
   if (adapt_refresh) refresh_cache();
+  if (redamp_pending) {
+    redamp_setup_forces();
+    redamp_pending = 0;
+  }
   double **cl = clump_array();
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
@@ -333,12 +458,15 @@ void FixNVEClump::final_integrate()
   double **jcache = this->jcache;
   const int groupbit = this->groupbit;
 
+  damped_state = (alpha > 0.0) ? 1 : 0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     if (alpha > 0.0) {
       for (int d = 0; d < 3; d++) {
         f[i][d] = DEMSPH::local_damping(f[i][d], v[i][d], alpha);
         torque[i][d] = DEMSPH::local_damping(torque[i][d], omega[i][d], alpha);
+        dsign[i][d] = sgn(v[i][d]);
+        dsign[i][3 + d] = sgn(omega[i][d]);
       }
     }
     const double *j = jcache[i];

@@ -33,6 +33,17 @@ class FixNVEClump : public Fix {
   void reset_dt() override;
   double compute_vector(int) override;
   void *extract(const char *, int &) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
 
  protected:
   double dtv, dtf;
@@ -40,7 +51,11 @@ class FixNVEClump : public Fix {
   DEMSPH::ClumpGeometry geom{"Fix nve/clump"};
   double **jcache;    // per local atom: Ia, Ip, 1/Ia, 1/Ip, 1/m (all zero: not a valid body)
   int maxcache;
-  int adapt_refresh;    // a fix adapt may change radius or mass during the run: refresh each step
+  int adapt_refresh;
+  int damped_state;     // a damped step of this fix ended the last run: setup re-damps
+  int redamp_pending;   // re-damp the set-up forces before the first kick of this run
+  double **dsign;       // per atom: signs of v and omega of the last damped step (alpha > 0)
+  void redamp_setup_forces();    // a fix adapt may change radius or mass during the run: refresh each step
   double **clump_array();
   void refresh_cache();
   void bad_body(int i);

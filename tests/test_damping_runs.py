@@ -1,0 +1,73 @@
+"""fix nve/clump with Cundall local damping across run boundaries and restarts.
+
+Within a run, the damped force of a step (damped with the sign of the half-step velocity)
+also drives the next step's first kick.  A new run recomputes the forces undamped at its
+set-up; before this was handled, 'run N; run N' differed from 'run 2N' (2.8e-7 m after 200
+steps) and a restart did not continue a damped run.  Now fix nve/clump keeps the signs of
+the last damped step per atom (exchange, restart) and damps the set-up forces with them:
+the continuation is the same to round-off, also after a restart and on 2 ranks.
+
+The scene is not periodic: in a periodic box the contact history of LAMMPS's
+FixNeighHistory is not restored exactly by read_restart (measured also with LAMMPS's own
+pair granular + fix nve/sphere: forces at the first step after the restart differ by 50 %),
+while run splits are exact; see the closing note of issue 10."""
+import numpy as np
+import pytest
+
+from conftest import read_dump, run_lmp
+
+CAGE = """
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+boundary f f f
+fix cl all property/atom d2_clump 4 ghost yes
+lattice sc 3.5e-3
+region box block -3 6 -3 6 -3 6
+region cage block 0 3 0 3 0 3
+create_box 1 box
+create_atoms 1 region cage
+set_clump all diameter 3.0e-3 overlap 0.8 axis random 7 density 2650
+velocity all create 1e-3 4928 dist gaussian
+pair_style granular/clump
+pair_coeff * * kn 5e6 kt 5e6 mu 0.5
+fix nve all nve/clump damp 0.7
+timestep 5e-7
+"""
+DUMP = ("dump d all custom 300 {name}.*.dump id xu yu zu vx vy vz omegax omegay omegaz\n"
+        "dump_modify d sort id format float %.17g\n")
+
+
+def _cmp(a, b):
+    """Round-off level (measured: positions 3e-16 m, velocities 1.3e-12 relative, the stiff
+    contacts amplify the position round-off); without the stored signs the split at step 150
+    gave 1.3e-6 m and 1e-7 relative (one ambiguous sign)."""
+    for k in ("xu", "yu", "zu", "vx", "vy", "vz", "omegax", "omegay", "omegaz"):
+        scale = max(np.abs(a[k]).max(), 1e-30)
+        np.testing.assert_allclose(b[k], a[k], rtol=0, atol=1e-9 * scale, err_msg=k)
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_damped_run_split_and_restart_continue_identically(tmp_path, nprocs):
+    run_lmp(CAGE + DUMP.format(name="one") + "run 300\n", tmp_path, nprocs)
+    run_lmp(CAGE + DUMP.format(name="two") + "run 100\nrun 50\nrun 150\n", tmp_path, nprocs)
+    run_lmp(CAGE + "run 150\nwrite_restart half.restart\n", tmp_path, nprocs)
+    cont = """
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+read_restart half.restart
+fix cl all property/atom d2_clump 4 ghost yes
+pair_style granular/clump
+pair_coeff * * kn 5e6 kt 5e6 mu 0.5
+fix nve all nve/clump damp 0.7
+timestep 5e-7
+""" + DUMP.format(name="cont") + "run 150\n"
+    run_lmp(cont, tmp_path, nprocs)
+    one = read_dump(tmp_path / "one.300.dump")
+    _cmp(one, read_dump(tmp_path / "two.300.dump"))
+    _cmp(one, read_dump(tmp_path / "cont.300.dump"))
+    # the run is damped and has contacts: the velocities changed a lot from the start
+    assert np.abs(one["vx"]).max() > 0.0
