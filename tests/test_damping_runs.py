@@ -7,10 +7,12 @@ steps) and a restart did not continue a damped run.  Now fix nve/clump keeps the
 the last damped step per atom (exchange, restart) and damps the set-up forces with them:
 the continuation is the same to round-off, also after a restart and on 2 ranks.
 
-The scene is not periodic: in a periodic box the contact history of LAMMPS's
-FixNeighHistory is not restored exactly by read_restart (measured also with LAMMPS's own
-pair granular + fix nve/sphere: forces at the first step after the restart differ by 50 %),
-while run splits are exact; see the closing note of issue 10."""
+
+The scene is periodic, with friction: the restart also checks that the contact history is
+continued (pair granular/clump's NEIGH_HISTORY/CLUMP; with LAMMPS's FixNeighHistory the
+write_restart command attached histories to the wrong partners after its exchange: the
+continuation differed by 6e-7 m after 150 steps here, and LAMMPS's own pair granular shows
+the same, forces off by 50 % at the first step after read_restart)."""
 import numpy as np
 import pytest
 
@@ -21,13 +23,12 @@ units si
 atom_style sphere
 atom_modify map array
 comm_modify vel yes
-boundary f f f
+boundary p p p
 fix cl all property/atom d2_clump 4 ghost yes
 lattice sc 3.5e-3
-region box block -3 6 -3 6 -3 6
-region cage block 0 3 0 3 0 3
+region box block 0 3 0 3 0 3
 create_box 1 box
-create_atoms 1 region cage
+create_atoms 1 box
 set_clump all diameter 3.0e-3 overlap 0.8 axis random 7 density 2650
 velocity all create 1e-3 4928 dist gaussian
 pair_style granular/clump

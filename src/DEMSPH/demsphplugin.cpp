@@ -11,6 +11,7 @@
 
 #include "fix_demsph_dtguard.h"
 #include "fix_membrane_wall.h"
+#include "fix_neigh_history_clump.h"
 #include "fix_nve_clump.h"
 #include "fix_sph_drag.h"
 #include "fix_wall_clump.h"
@@ -50,6 +51,10 @@ static Fix *wall_clump_creator(LAMMPS *lmp, int argc, char **argv)
 static Fix *dtguard_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixDEMSPHDtGuard(lmp, argc, argv);
+}
+static Fix *neigh_history_clump_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixNeighHistoryClump(lmp, argc, argv);
 }
 static Command *set_clump_creator(LAMMPS *lmp)
 {
@@ -114,6 +119,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "DEMSPH/DTGUARD";
   plugin.info = "DEMSPH internal: stable time-step limits of all DEMSPH styles";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &dtguard_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "NEIGH_HISTORY/CLUMP";
+  plugin.info = "DEMSPH internal: contact history of pair granular/clump";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &neigh_history_clump_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "command";

@@ -453,7 +453,9 @@ void PairGranularClump::init_style()
   if (fix_history == nullptr) {
     // fixed ID (as pair granular): a restart file's history is found again whatever number
     // of pair styles the reading process created before
-    auto cmd = fmt::format("NEIGH_HISTORY_CLUMP all NEIGH_HISTORY {}", HISTSIZE);
+    // NEIGH_HISTORY/CLUMP: LAMMPS's FixNeighHistory with restart files of the write_restart
+    // command that keep every contact's history (fix_neigh_history_clump.h)
+    auto cmd = fmt::format("NEIGH_HISTORY_CLUMP all NEIGH_HISTORY/CLUMP {}", HISTSIZE);
     fix_history = dynamic_cast<FixNeighHistory *>(
         modify->replace_fix("NEIGH_HISTORY_CLUMP_DUMMY", cmd, 1));
     fix_history->pair = this;
