@@ -242,9 +242,13 @@ def test_tangential_force_scales_with_kt():
 
 
 def test_single_matches_compute_and_leaves_history_alone():
-    """compute pair/local calls single(): its force must equal the one compute() applied, with
-    a loaded tangential spring, and calling it every step must not change the trajectory
-    (single() must not touch the contact history)."""
+    """compute pair/local calls single(): its force vector on atom i (patom1 of compute
+    property/local) must equal, component by component with its sign, the force compute()
+    applied to that atom of the isolated pair (and minus the one on the other atom), with a
+    loaded tangential spring; the pair is repulsive: the force on i has a positive component
+    along x_i - x_j, and single()'s scalar (compute pair/local 'force' = fforce r) is that
+    component, positive.  Calling single() every step must not change the trajectory (it must
+    not touch the contact history)."""
     from conftest import new_lammps
 
     def scene(with_local):
@@ -260,20 +264,30 @@ def test_single_matches_compute_and_leaves_history_alone():
         L.command("fix nve all nve/clump")
         L.command("timestep 1e-7")
         if with_local:
-            L.command("compute pl all pair/local p1 p2 p3 p4")
-            L.command("dump d all local 1 /dev/null c_pl[1] c_pl[2] c_pl[3] c_pl[4]")
+            L.command("compute pl all pair/local p1 p2 p3 p4 force")
+            L.command("compute ids all property/local patom1 patom2")
+            L.command("dump d all local 1 /dev/null c_pl[1] c_pl[2] c_pl[3] c_pl[4] c_pl[5] c_ids[1] c_ids[2]")
         L.command("run 100")
         return L
 
     L = scene(True)
     f = atoms(L, "f")
-    pl = np.array(L.numpy.extract_compute("pl", 2, 2)).reshape(-1, 4)  # local array
     x1 = atoms(L, "x")
+    pl = np.array(L.numpy.extract_compute("pl", 2, 2)).reshape(-1, 5)  # local array
+    ids = np.array(L.numpy.extract_compute("ids", 2, 2)).reshape(-1, 2).astype(int)
     L.close()
     assert pl.shape[0] == 1 and pl[0, 3] == 3  # (+,+), (-,-) and one crossed sub-contact
     assert np.abs(f[0, 1:]).max() > 1e-3 * np.abs(f[0, 0]), "tangential spring must be loaded"
-    # single returns the force on i; i is the first atom of the pair in the list
-    assert np.allclose(np.abs(pl[0, :3]), np.abs(f[0]), rtol=1e-12, atol=1e-9 * np.abs(f).max())
+    i, j = ids[0] - 1            # single() returns the force on i = patom1
+    assert {i, j} == {0, 1}
+    fs = pl[0, :3]
+    # an isolated pair: compute() put +F on one atom and -F on the other
+    np.testing.assert_allclose(f[j], -f[i], rtol=0, atol=1e-12 * np.abs(f).max())
+    np.testing.assert_allclose(fs, f[i], rtol=1e-12, atol=1e-12 * np.abs(f).max())
+    d = x1[i] - x1[j]
+    fn = fs @ d / np.linalg.norm(d)
+    assert fn > 0.5 * np.linalg.norm(fs), "single() force must push i away from j (repulsive)"
+    assert pl[0, 4] == pytest.approx(fn, rel=1e-12)
     L = scene(False)
     x2 = atoms(L, "x")
     L.close()

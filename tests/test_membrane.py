@@ -175,13 +175,70 @@ def test_escape_is_detected(tmp_path):
     assert "outside the membrane" in log
 
 
-def test_spring_time_step_limit_is_reported_and_warned(tmp_path):
-    """Output 15 is 0.5 / sqrt(2 k / m_min) (the square spring net: omega_max = 2 sqrt(2k/m));
-    a larger step warns."""
-    log = run_scene(tmp_path, FIX + "\n" + OUT + "timestep 1e-3\nrun 0\n")
+def _membrane_dt_limit(log):
+    """The membrane's stable time step as the code reports it: the fix's entry in the DEMSPH
+    time step guard's report at the run start ("fix ID membrane/wall membrane springs ...:
+    value")."""
+    import re
+    m = re.search(r"DEMSPH time step [^\n]*?fix \S+ membrane/wall membrane springs[^;\n]*: ([0-9.eE+-]+)", log)
+    return float(m.group(1)) if m else None
+
+
+def _free_membrane(tmp_path, dt, nsteps, check=""):
+    """The bare membrane (no grains, no pressure, no dashpot, no local damping: a
+    conservative spring net with its axial pretension) between the platens, every node
+    displaced at random by up to 1 um, integrated nsteps at dt.  Returns the kinetic energy
+    of the nodes every nsteps/10 steps, or None if the net blew up (nodes flew off: the fix
+    loses its grid neighbours or LAMMPS its atoms)."""
+    body = (f"pair_style granular/clump dtcheck no\npair_coeff * * file khalili2024.demsph grain membrane\n"
+            + FIX.replace("pressure 50e3", "pressure 0") + f" {check}\n"
+            "displace_atoms memb random 1e-6 1e-6 1e-6 4711\nfix im memb nve/clump\n"
+            "compute kem memb ke\nthermo_style custom step c_kem\nthermo_modify format float %.8g\n"
+            f"thermo {max(1, nsteps // 10)}\ntimestep {dt:.10g}\nrun {nsteps}\n")
+    try:
+        log = run_scene(tmp_path, body)
+    except RuntimeError as exc:
+        text = str(exc)
+        if "not on this rank or its ghosts" in text or "Lost atoms" in text or "Out of range" in text:
+            return None
+        raise
+    return np.array([r["c_kem"] for r in parse_thermo(log) if "c_kem" in r])
+
+
+def _free_membrane_over_limit(tmp_path, dt, nsteps):
+    """_free_membrane above the reported limit: the fix's own check set to warn."""
+    return _free_membrane(tmp_path, dt, nsteps, check="dtcheck warn")
+
+
+def test_spring_time_step_limit_is_stable_and_not_far_from_the_true_one(tmp_path):
+    """Empirical stability of the membrane spring net against the time step the code reports
+    as its limit (dt_rep; the code's formula is 0.5 x 2 / omega_max, omega_max =
+    2 sqrt(2 k / m) for the square net, the guard keeping a factor 2).  The bare membrane
+    (conservative: no damping, no pressure, nodes displaced by up to 1 um) integrated by
+    velocity Verlet keeps its kinetic energy bounded below the true critical step and blows
+    up above it.  Checks: bounded for 3000 steps at 0.9 dt_rep (under the default guard) and
+    at 1.9 dt_rep = 0.95 x 2 / omega_max (the code's omega_max bounds the real one); blown
+    up within 1000 steps at 4 dt_rep = 2 x 2 / omega_max.  So the true critical step lies
+    between 1.9 and 4 dt_rep: a limit reported ~1.4 x too large or 2 x too small fails.
+    Measured (k = 3000 N/m, m = 1.72e-4 kg, dt_rep = 8.48e-5 s, 2 / omega_max = 1.70e-4 s):
+    kinetic energy 1.0-1.4e-6 J over 4000 steps at 0.9 dt_rep, bounded up to 1.34 x
+    2 / omega_max, blow-up from 1.38 x (the real omega_max, 2 sqrt(k/m) of the
+    nearest-neighbour net stiffened by the pretension, is ~26 % below the formula's)."""
+    log = run_scene(tmp_path, "pair_style granular/clump dtcheck no\npair_coeff * * file "
+                    "khalili2024.demsph grain membrane\n" + FIX + "\nrun 0\n")
+    dt_rep = _membrane_dt_limit(log)
     m = 5e5 * np.pi / 6 * DM**3
-    assert thermo_last(log)["f_mw[15]"] == pytest.approx(0.5 / np.sqrt(2 * 3000 / m), rel=1e-6)
-    assert "exceeds the membrane spring limit" in log
+    print("reported limit", dt_rep, "2/omega_max", 1.0 / np.sqrt(2 * 3000 / m))
+    assert dt_rep is not None and dt_rep > 0
+    for f, nsteps in ((0.9, 3000), (1.9, 3000)):
+        ke = _free_membrane(tmp_path, f * dt_rep, nsteps) if f < 1 else \
+            _free_membrane_over_limit(tmp_path, f * dt_rep, nsteps)
+        print(f"KE at {f} x reported:", ke)
+        assert ke is not None, f"the membrane blew up at {f} x its reported stable time step"
+        assert ke[1:].max() < 3.0 * ke[1:3].max() and ke[1:].min() > 0.2 * ke[1:3].max(), ke
+    hot = _free_membrane_over_limit(tmp_path, 4.0 * dt_rep, 1000)
+    print("KE at 4 x reported:", hot)
+    assert hot is None or hot[-1] > 1e6 * hot[1], "no blow-up at 2 x 2/omega_max: is the scene sensitive?"
 
 
 BAD = [

@@ -238,19 +238,78 @@ int main()
     }
   }
 
-  // ---- platen servo (demsph_servo.h): one step of the linear platen model removes alpha of
-  // the stress error: sigma' = sigma - Nc kn v dt / A
+  // ---- platen servo (demsph_servo.h), closed loop on a plant that is NOT the servo's model.
+  // The plant is a specimen under the top platen whose true stiffness K = r * Nc kn differs
+  // from the servo's estimate Nc kn (r != 1: the skeleton is softer or stiffer than the sum
+  // of the platen contacts) and whose top creeps at vc: per step the stress changes by
+  //   sigma_{n+1} = sigma_n - K (v_n - vc) dt / A,   v_n = servo(sigma_n)
+  // (v > 0 lifts the top platen and must unload the specimen).  The tests below are about the
+  // loop's behaviour, measured by iterating it, against the closed form of a linear
+  // first-order recursion e_{n+1} = (1 - alpha r) e_n: a servo with the wrong sign, a gain
+  // off by a factor or a feed-forward with the wrong sign fails them.
   {
-    const double A = 4.9e-4, kn = 5e6, dt = 2e-6, P = 5e4;
+    const double A = 4.9e-4, kn = 5e6, dt = 2e-6, P = 5e4, vmax = 10.0;
     const int nc = 17;
-    double sigma = 3.1e4;
-    for (double alpha : {0.25, 0.5, 1.0}) {
-      const double v = platen_servo_velocity(sigma, P, A, kn, nc, dt, alpha, 10.0);
-      const double after = sigma - nc * kn * v * dt / A;
-      check_close("servo removes alpha of the error", after - P, (1 - alpha) * (sigma - P), 1e-12, 1e-9);
+    // iterate the plant n steps from sigma0; returns the last error, the error ratio of the
+    // last two steps in *rate and the largest |error| in *emax
+    auto loop = [&](double r, double alpha, double vc, double vfollow, int n, double *rate,
+                    double *emax) {
+      double sigma = 3.1e4, eprev = sigma - P, e = eprev;
+      *emax = std::fabs(e);
+      for (int k = 0; k < n; k++) {
+        const double v = platen_servo_velocity(sigma, P, A, kn, nc, dt, alpha, vmax, vfollow);
+        sigma -= r * nc * kn * (v - vc) * dt / A;
+        eprev = e;
+        e = sigma - P;
+        if (std::fabs(e) > *emax) *emax = std::fabs(e);
+      }
+      *rate = (eprev != 0.0) ? e / eprev : 0.0;
+      return e;
+    };
+    double rate, emax;
+    // convergence with a mismatched plant: measured contraction per step = 1 - alpha r
+    for (double r : {0.4, 1.0, 1.7})
+      for (double alpha : {0.25, 0.5}) {
+        const double e = loop(r, alpha, 0.0, 0.0, 4, &rate, &emax);
+        check_close("servo closed loop: contraction per step = 1 - alpha r", rate, 1.0 - alpha * r, 1e-9);
+        check_close("servo closed loop: error after 4 steps", e, std::pow(1 - alpha * r, 4) * (3.1e4 - P), 1e-9);
+        ++checks;
+        if (std::fabs(loop(r, alpha, 0.0, 0.0, 200, &rate, &emax)) > 1e-6 * P) {
+          ++failures;
+          std::printf("FAIL servo does not settle at P (r %g alpha %g)\n", r, alpha);
+        }
+      }
+    // stability threshold of the loop: alpha r < 2 settles (an overshooting oscillation that
+    // decays), alpha r > 2 grows without bound (until the velocity cap)
+    {
+      const double es = loop(1.9 / 0.5, 0.5, 0.0, 0.0, 400, &rate, &emax);
+      ++checks;
+      if (!(std::fabs(es) < 1e-6 * P && rate < 0.0)) {
+        ++failures;
+        std::printf("FAIL servo alpha r = 1.9 should settle by damped oscillation: e %g rate %g\n", es, rate);
+      }
+      const double eu = loop(2.1 / 0.5, 0.5, 0.0, 0.0, 60, &rate, &emax);
+      ++checks;
+      if (!(std::fabs(eu) > 10 * 1.9e4 && rate < -1.0)) {
+        ++failures;
+        std::printf("FAIL servo alpha r = 2.1 should diverge: e %g rate %g\n", eu, rate);
+      }
     }
-    check_close("servo feed-forward", platen_servo_velocity(P, P, A, kn, nc, dt, 0.5, 0.05, -1.2e-3), -1.2e-3, 1e-15);
-    check_close("servo cap", platen_servo_velocity(sigma, P, A, kn, nc, dt, 0.5, 1e-3), -1e-3, 1e-15);
+    // a creeping specimen (top moving down at 1.2 mm/s): with the creep speed fed forward the
+    // stress settles at P exactly; without, it settles at the fixed point e = vc / G of the
+    // recursion, G = alpha A / (Nc kn dt) (the platen must move at vc: v = G e = vc), below P
+    {
+      const double vc = -1.2e-3, alpha = 0.5;
+      check_close("servo with feed-forward of the creep settles at P",
+                  loop(1.0, alpha, vc, vc, 200, &rate, &emax), 0.0, 0.0, 1e-9 * P);
+      const double G = alpha * A / (nc * kn * dt);
+      const double e = loop(1.0, alpha, vc, 0.0, 200, &rate, &emax);
+      check_close("servo without feed-forward: steady error vc / G", e, vc / G, 1e-9);
+      ++checks;
+      if (!(e < -0.01 * P)) { ++failures; std::printf("FAIL creep error should be a visible deficit: %g\n", e); }
+    }
+    // saturation and no contact (sign conventions: approach = downward = negative)
+    check_close("servo cap", platen_servo_velocity(3.1e4, P, A, kn, nc, dt, 0.5, 1e-3), -1e-3, 1e-15);
     check_close("servo without contact approaches", platen_servo_velocity(0.0, P, A, kn, 0, dt, 0.5, 0.05), -0.05, 1e-15);
     check_close("servo above target retreats", platen_servo_velocity(2 * P, P, A, kn, 0, dt, 0.5, 0.05), 0.05, 1e-15);
   }
