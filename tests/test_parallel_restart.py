@@ -155,21 +155,25 @@ run {steps}
 
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_restart_continues_identically_with_contact_history(tmp_path, nprocs):
-    """write_restart after 200 steps, then 200 more steps, equals read_restart + 200 steps.
+    """write_restart after 200 steps, then 1000 more steps, equals read_restart + 1000 steps,
+    bit for bit (positions, velocities, spins, axes).  Measured: exactly equal after 200 and
+    1000 steps on 1 and 2 ranks; any lost or perturbed state, even at round-off, would grow
+    chaotically (x30 per 100 steps, see the module docstring) to ~1e-3 of D over 1000 steps.
     Control: re-specifying the pair style after read_restart drops the contact history; that
     run must differ visibly, which shows the comparison is sensitive to lost history."""
     lattice_data(tmp_path / "data.lattice")
-    run_lmp(build_input(200, 200, restart="mid.restart", dumpname="full.dump"), tmp_path,
+    run_lmp(build_input(200, 1000, restart="mid.restart", dumpname="full.dump"), tmp_path,
             nprocs, {"newton": "on"})
     full = read_dump(tmp_path / "full.dump")
 
-    tail = RESTART_TAIL.format(restart="mid.restart", pair="", steps=200)
+    tail = RESTART_TAIL.format(restart="mid.restart", pair="", steps=1000)
     run_lmp("newton on\n" + tail + DUMP.format(name="cont.dump"), tmp_path, nprocs)
     cont = read_dump(tmp_path / "cont.dump")
-    compare(full, cont, xtol=1e-10 * D, vtol=1e-8)
+    for k in ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz"):
+        np.testing.assert_array_equal(full[k], cont[k], err_msg=k)
     # the axes survive too
     for k in ("d2_clump[1]", "d2_clump[2]", "d2_clump[3]"):
-        np.testing.assert_allclose(full[k], cont[k], atol=1e-9)
+        np.testing.assert_array_equal(full[k], cont[k], err_msg=k)
 
     # control: the same state from a data file (positions, velocities, spins, axes, but no
     # contact history) must continue differently
@@ -190,6 +194,9 @@ run 200
 """
     run_lmp(lost + DUMP.format(name="lost.dump"), tmp_path, nprocs)
     lostd = read_dump(tmp_path / "lost.dump")
+    tail = RESTART_TAIL.format(restart="mid.restart", pair="", steps=200)
+    run_lmp("newton on\n" + tail + DUMP.format(name="cont200.dump"), tmp_path, nprocs)
+    full = read_dump(tmp_path / "cont200.dump")
     dv = np.abs(lostd["vx"] - full["vx"]).max() / np.abs(full["vx"]).max()
     assert dv > 1e-6, "losing the contact history should change the continuation"
 
@@ -206,3 +213,38 @@ def test_split_run_equals_single_run(tmp_path):
     run_lmp(nodamp(build_input(100, 100, dumpname="two.dump")), tmp_path, 1, {"newton": "on"})
     compare(read_dump(tmp_path / "one.dump"), read_dump(tmp_path / "two.dump"),
             xtol=1e-10 * D, vtol=1e-8)
+
+
+def _stats(log):
+    rows = parse_thermo(log)[1:]
+    return {k: np.mean([r[k] for r in rows]) for k in ("c_p[1]", "f_nve[1]", "f_nve[2]")}, len(rows)
+
+
+def test_long_run_statistics_agree_on_1_2_and_4_ranks(tmp_path):
+    """2000 steps (10x the trajectory horizon of test_ranks_and_newton_give_same_trajectory):
+    by then round-off has made the trajectories on different rank counts part (positions
+    differ by ~1e-5 m after 1000 steps), so the comparison is of time averages (thermo every
+    20 steps, 100 samples) of the number of contacts (c_p[1]) and the translational and
+    rotational kinetic energies (f_nve[1], f_nve[2]) of the cooling granular gas: 2 and 4
+    ranks within 4 %, 1 % and 0.5 % of 1 rank.  Tolerances: measured 1 / 2 / 4 ranks
+    19.02 / 19.11 / 18.83 contacts, 0.09723 / 0.09738 / 0.09727 J, 0.08629 / 0.08628 /
+    0.08627 J; two chaos controls on 1 rank (one velocity component of one atom changed by
+    1e-12 relative) 19.16 / 18.94, 0.09726 / 0.09724, 0.08630 / 0.08629: the chaotic scatter
+    is ~1 %, 0.2 % and 0.03 %, the tolerances 3-15x that.  Lost contact history, wrong
+    ghost axes or rank-dependent forces change the dissipation and the contact count by more."""
+    lattice_data(tmp_path / "data.lattice")
+    out = {}
+    for npr in (1, 2, 4):
+        log = run_lmp(build_input(2000, 0, dumpname=f"s{npr}.dump").replace("thermo 100", "thermo 20"),
+                      tmp_path, npr, {"newton": "on"})
+        out[npr], n = _stats(log)
+        assert n == 100
+        print(npr, "ranks:", out[npr])
+    d1, d4 = read_dump(tmp_path / "s1.dump"), read_dump(tmp_path / "s4.dump")
+    wrap = lambda d: np.abs(d - BOX * np.round(d / BOX)).max()
+    print("positions parted by", max(wrap(d1[k] - d4[k]) for k in ("x", "y", "z")), "m")
+    for npr in (2, 4):
+        assert out[npr]["c_p[1]"] == pytest.approx(out[1]["c_p[1]"], rel=0.04)
+        assert out[npr]["f_nve[1]"] == pytest.approx(out[1]["f_nve[1]"], rel=0.01)
+        assert out[npr]["f_nve[2]"] == pytest.approx(out[1]["f_nve[2]"], rel=0.005)
+    assert out[1]["c_p[1]"] > 5    # contacts all along

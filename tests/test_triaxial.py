@@ -17,6 +17,28 @@ EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "examples" / "triaxia
 P = 50e3
 
 
+# added to the example input after these lines (test outputs): after the radius expansion,
+# the stresses; after consolidation (after consolidated.restart is written), every pair
+# contact force (single(), through compute pair/local), the grain state and the platens over
+# NAVG more steps at the servo, for an independent recomputation of the grains' stress tensor
+# (the shearing then starts NAVG steps later than in the example)
+NAVG = 72   # steps of the stress average after consolidation: 4 periods of the grains' ringing
+EXTRA = {
+    "unfix           hold\n":
+        'print "expansion state: sigma1 $(f_mw[5]:%.8g) sigma_r $(f_mw[12]:%.8g)"\n',
+    "write_restart   consolidated.restart\n":
+        "compute tpl all pair/local p1 p2 p3 p4\n"
+        "compute tid all property/local patom1 patom2\n"
+        "dump tcl all local 3 contacts.*.txt c_tid[1] c_tid[2] c_tpl[1] c_tpl[2] c_tpl[3] c_tpl[4]\n"
+        "dump_modify tcl format float %.17g\n"
+        "dump tst all custom 3 state.*.dump id type radius x y z fx fy fz d2_clump[1] d2_clump[2] "
+        "d2_clump[3] d2_clump[4]\ndump_modify tst sort id format float %.17g\n"
+        'fix tpr all print 3 "$(step) $(f_mw[1]:%.15g) $(f_mw[2]:%.15g) $(f_mw[9]:%.15g) '
+        '$(f_mw[10]:%.15g) $(f_mw[11]:%.15g)" file platens.txt screen no\n'
+        f"run {NAVG}\nundump tcl\nundump tst\nunfix tpr\nuncompute tpl\nuncompute tid\n",
+}
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     from demsph.specimen import make_specimen, write_specimen
@@ -28,6 +50,9 @@ def runs(tmp_path_factory):
         wd.mkdir()
         write_specimen(wd / "data.specimen", clumps, nodes, info)
         text = (EXAMPLE / "in.triaxial_drained").read_text()
+        for anchor, extra in EXTRA.items():
+            assert anchor in text, anchor
+            text = text.replace(anchor, anchor + extra, 1)
         log = run_lmp(text, wd, 2, variables={
             "data": "data.specimen", "nrow": info["nrow"], "ncol": info["ncol"], "first": info["first"],
             "H0": f"{info['H0']:.12g}", "prep": prep, "out": "tx.txt"}, timeout=900)
@@ -55,29 +80,188 @@ def eta(tx):
     return out
 
 
-def test_radius_expansion_reaches_the_target_porosity(runs):
-    """Clumps placed at 0.7 of their size grow to full size inside the held membrane between
-    fixed platens; the porosity is then the specimen generator's target 0.48 (the paper's
-    initial porosity), to within 0.005 (the membrane's inner face vs the nominal radius).
-    Measured: 0.4776."""
-    for r in runs.values():
+def read_local(path):
+    """A LAMMPS dump local file as an array (rows = entries)."""
+    lines = pathlib.Path(path).read_text().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.startswith("ITEM: ENTRIES"))
+    return np.array([[float(v) for v in l.split()] for l in lines[k + 1:]]).reshape(-1, len(lines[k].split()) - 2)
+
+
+def grain_stress_snapshot(state, contacts, V, H, ztop, kn_platen=5e6):
+    """Average stress tensor of the grain skeleton (compression positive) recomputed here from
+    the contact forces alone: sigma = -(1/V) sum over grains g, contacts c of
+    (x_c - x_g) (x) f_c (the Love-Weber average; it equals the boundary traction average when
+    the grains are in equilibrium, in the time average when they vibrate).  Grain-grain
+    contacts contribute -(x_j - x_i) (x) f_i (the contact point drops out); grain-membrane
+    contacts (frictionless) act at the membrane particle's surface towards the nearer sphere
+    of the clump; grain-platen contacts are recomputed here (frictionless, kn delta per sphere
+    below the bottom / above the top platen).  Pair forces: single() through compute
+    pair/local; V, H, top platen position: the fix.  Also the boundary form of the same
+    average, -(1/V) sum over the boundary contacts of (x_c - x_0) (x) f_c (x_0 the specimen's
+    centre), split into its platen and membrane parts: in equilibrium their sum equals sigma.
+    Returns sigma, the net contact force on each grain, the platen forces found here (top,
+    bottom) and the boundary parts (platens, membrane)."""
+    ids = state["id"].astype(int)
+    idx = np.full(ids.max() + 1, -1)
+    idx[ids] = np.arange(len(ids))
+    x = np.column_stack([state["x"], state["y"], state["z"]])
+    e = np.column_stack([state["d2_clump[1]"], state["d2_clump[2]"], state["d2_clump[3]"]])
+    a, rad, grain = state["d2_clump[4]"], state["radius"], state["type"] == 1
+    sig = np.zeros((3, 3))
+    bpl, bmb = np.zeros((3, 3)), np.zeros((3, 3))
+    x0 = np.array([0.0, 0.0, ztop - 0.5 * H])
+    F = np.zeros_like(x)
+    for i, j, fx, fy, fz, _ in contacts:
+        i, j, f = idx[int(i)], idx[int(j)], np.array([fx, fy, fz])
+        if grain[i] and grain[j]:
+            sig -= np.outer(x[j] - x[i], f)
+            F[i] += f
+            F[j] -= f
+        elif grain[i] or grain[j]:
+            g, mb, fg = (i, j, f) if grain[i] else (j, i, -f)
+            s = min((x[g] + a[g] * e[g], x[g] - a[g] * e[g]), key=lambda p: np.linalg.norm(p - x[mb]))
+            n = (s - x[mb]) / np.linalg.norm(s - x[mb])
+            sig -= np.outer(x[mb] + rad[mb] * n - x[g], fg)
+            bmb -= np.outer(x[mb] + rad[mb] * n - x0, fg)
+            F[g] += fg
+    ftop = fbot = 0.0
+    zhat = np.array([0.0, 0.0, 1.0])
+    for g in np.flatnonzero(grain):
+        Rs = rad[g] - a[g]
+        for s in (x[g] + a[g] * e[g], x[g] - a[g] * e[g]):
+            for dlt, sign, zc in ((Rs - (s[2] - (ztop - H)), 1.0, -Rs), (s[2] + Rs - ztop, -1.0, Rs)):
+                if dlt > 0:
+                    f = sign * kn_platen * dlt * zhat
+                    sig -= np.outer(s + zc * zhat - x[g], f)
+                    bpl -= np.outer(s + zc * zhat - x0, f)
+                    F[g] += f
+                    if sign < 0:
+                        ftop -= f[2]
+                    else:
+                        fbot += f[2]
+    return sig / V, F[grain], (ftop, fbot), (bpl / V, bmb / V)
+
+
+def grain_stress(r):
+    """grain_stress_snapshot averaged over the NAVG steps after consolidation (every 3rd
+    step); returns the mean sigma, the mean net force per grain, the largest relative
+    mismatch of the platen forces found here against the fix's, the largest difference
+    between the net contact force found here and the force LAMMPS put on each grain
+    (relative to the mean contact force: every contact found, single() = compute()), and
+    the mean magnitude of the pair contact forces, and the mean boundary parts (platens,
+    membrane)."""
+    rows = {int(row[0]): row[1:] for row in np.atleast_2d(np.loadtxt(r["dir"] / "platens.txt"))}
+    sig, F, mism, fmag, ferr, bnd = [], [], 0.0, [], 0.0, []
+    for step, (V, H, ztop, ftop_fix, fbot_fix) in rows.items():
+        st = read_dump(r["dir"] / f"state.{step}.dump")
+        c = read_local(r["dir"] / f"contacts.{step}.txt")
+        s, f, (ftop, fbot), b = grain_stress_snapshot(st, c, V, H, ztop)
+        sig.append(s)
+        bnd.append(b)
+        F.append(f)
+        mism = max(mism, abs(ftop / ftop_fix - 1), abs(fbot / fbot_fix - 1))
+        fmag.append(np.linalg.norm(c[:, 2:5], axis=1).mean())
+        # LAMMPS's forces carry fix nve/clump's Cundall damping F - 0.7 |F| sign(v) (damp 0.7 of
+        # the grains), per component: F (1 - 0.7) or F (1 + 0.7)
+        g = st["type"] == 1
+        fl = np.column_stack([st["fx"], st["fy"], st["fz"]])[g]
+        ferr = max(ferr, np.minimum(np.abs(fl - 0.3 * f), np.abs(fl - 1.7 * f)).max() / fmag[-1])
+    assert len(sig) == NAVG // 3
+    return np.mean(sig, axis=0), np.mean(F, axis=0), mism, ferr, np.mean(fmag), np.mean(bnd, axis=0)
+
+
+def test_radius_expansion_jams_only_with_friction(runs):
+    """Radius expansion: the clumps grow to full size inside the held membrane between fixed
+    platens, both specimens to the same porosity (0.4776 = 1 - N V_clump / V: bookkeeping of
+    the fixed volume, not physics, checked only as the common starting point).  The physics:
+    at this porosity, far above the porosity frictionless clumps jam at (the dense specimen
+    consolidates to 0.30 without friction), a frictionless packing cannot carry a load: after
+    relaxing, the dense preparation (mu = 0) has no stress on the platens nor on the
+    membrane; the loose one (mu = 1.0) is jammed by friction at the same porosity and holds
+    a stress on both (platens and membrane; thresholds 1 % and 3 % of P).  Measured on the
+    code versions of issue 10: dense sigma1 0, sigma_r 0.6 / 62 / 145 Pa (the last contacts
+    relaxing); loose sigma1 9.5 / 3.6 / 12.9 kPa, sigma_r 12.7 / 12.8 / 18.8 kPa.  A
+    contact law without friction (or without tangential spring) leaves the loose specimen
+    unjammed as well, one with friction where mu = 0 jams the dense one."""
+    state = {}
+    for name, r in runs.items():
         n = _number(r["log"], r"radius expansion to D = \S+ \(\S+\): porosity ([0-9.]+)")
-        assert n == pytest.approx(0.48, abs=0.005)
+        m = re.search(r"(?m)^expansion state: sigma1 (\S+) sigma_r (\S+)", r["log"])
+        state[name] = (n, float(m.group(1)), float(m.group(2)))
+        print(name, "porosity, sigma1, sigma_r after the radius expansion:", state[name])
+    assert state["dense"][0] == state["loose"][0] == pytest.approx(0.48, abs=0.005)
+    assert abs(state["dense"][1]) < 0.01 * P and abs(state["dense"][2]) < 0.01 * P
+    assert state["loose"][1] > 0.03 * P and state["loose"][2] > 0.03 * P
 
 
-def test_isotropic_consolidation_stresses(runs):
-    """After consolidation at P = 50 kPa (time averages of every step over the last 5000
-    steps): sigma1 from the grain forces on the top platen within 2 % of P (the servo of
-    demsph_servo.h), and the mean effective stress from the contacts, (sigma1 + 2 sigma_r) / 3
-    with sigma_r the radial stress from the grain contact forces on the membrane (middle half
-    of the rows), within 2 % (the issue's criterion).  Measured over five packings, dense
-    and loose: sigma1 49.96-50.00 kPa, sigma_r 48.5-51.5 kPa, p' -2.0 to +2.05 %."""
-    for r in runs.values():
+@pytest.fixture(scope="module")
+def skeleton(runs):
+    out = {}
+    for name, r in runs.items():
+        sig, F, mism, ferr, fmean, (bpl, bmb) = grain_stress(r)
+        k = out[name] = dict(sig=sig, pm=np.trace(sig) / 3, sh=0.5 * (sig[0, 0] + sig[1, 1]), mism=mism,
+                             ferr=ferr, res=np.median(np.linalg.norm(F, axis=1)) / fmean,
+                             off=np.abs(sig - np.diag(np.diag(sig))).max(), bpl=bpl, bmb=bmb)
+        print(name, "skeleton after consolidation: p' %.1f Pa, sigma_zz %.1f, sigma_h %.1f, off-diagonal "
+              "%.1f; boundary form: sigma_zz %.1f from the platens + %.1f from the membrane, sigma_h "
+              "%.1f; median net force / mean contact force %.3f, platen mismatch %.1e, net force vs "
+              "LAMMPS %.1e" % (k["pm"], sig[2, 2], k["sh"], k["off"], bpl[2, 2], bmb[2, 2],
+                               0.5 * (bmb[0, 0] + bmb[1, 1] + bpl[0, 0] + bpl[1, 1]), k["res"], mism, ferr))
+    return out
+
+
+def test_consolidation_skeleton_carries_the_confining_pressure(runs, skeleton):
+    """After consolidation at P = 50 kPa (top platen on the stress servo, membrane at P): the
+    grains' average stress tensor recomputed here from the contact forces (grain_stress:
+    pair forces from single() through compute pair/local, platen contacts recomputed, no
+    stress output of the fix; time average over 72 steps, the grains ring with a period of
+    ~18 steps).  Checks: every force on the grains is accounted for (the net contact force
+    found here equals LAMMPS's force on every grain to 1e-6 of the mean contact force, and
+    the platen forces found here equal the fix's to 1e-6); the skeleton is in equilibrium
+    (the Love-Weber average equals the boundary-traction average within 5 % of P in every
+    component); the horizontal stress of the skeleton, the confining pressure transmitted by
+    the membrane through the grain contacts, is P within 5 %; the tensor is axisymmetric
+    (off-diagonal terms below 5 % of P); the fix's own mean effective stress from the
+    contacts, (sigma1 + 2 sigma_r) / 3 with sigma_r of the middle half of the rows (time
+    average over the last 5000 steps), within 2 % of P.  sigma1 = P alone is the servo's
+    target and is not tested.  Measured: sigma_h 51.9 / 51.5 kPa (dense / loose),
+    Love-Weber minus boundary form up to 0.03 / 1.0 kPa (the loose specimen still creeps);
+    net forces and platen forces to 2e-9 and 3e-10; with the membrane pressure set to 45 kPa
+    (servo still at 50) sigma_h is 46.7 / 46.2 kPa and the test fails."""
+    for name, r in runs.items():
+        k = skeleton[name]
         s1 = _number(r["log"], r"time averages over the last \S+ steps: sigma1 ([0-9.e+]+)")
         smid = _number(r["log"], r"sigma_r middle half ([0-9.e+]+)")
-        print("sigma1", s1, "sigma_r middle", smid, "p'", (s1 + 2 * smid) / 3)
-        assert s1 == pytest.approx(P, rel=0.02)
+        print(name, "fix p' %.1f" % ((s1 + 2 * smid) / 3), "Love-Weber - boundary form (kPa):",
+              np.round((k["sig"] - k["bpl"] - k["bmb"]) / 1e3, 3).tolist())
+        assert k["ferr"] < 1e-6 and k["mism"] < 1e-6
+        np.testing.assert_allclose(k["sig"], k["bpl"] + k["bmb"], rtol=0, atol=0.05 * P)
+        assert k["sh"] == pytest.approx(P, rel=0.05)
+        assert k["off"] < 0.05 * P
         assert (s1 + 2 * smid) / 3 == pytest.approx(P, rel=0.02)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "the membrane carries axial load into the skeleton through the grain-node contacts "
+    "(boundary form: 4-5 kPa of the grains' sigma_zz from the membrane contacts, dense and "
+    "loose): the servo's sigma1 is not the skeleton's axial stress"))
+def test_membrane_carries_no_axial_load_into_the_skeleton(skeleton):
+    """Isotropic consolidation should leave the skeleton at p' = P with sigma_zz = sigma_h:
+    the membrane is frictionless and should only press radially, so the axial part of the
+    boundary form from the membrane contacts should vanish and the skeleton's sigma_zz be
+    the platen stress.  Required: the membrane's axial share below 3 % of P and p' within 3 %
+    of P, for both specimens.  Measured (boundary form about the specimen's centre): dense
+    sigma_zz 55.0 kPa = 50.1 from the platens + 5.0 from the membrane contacts, sigma_h
+    51.9, p' 52.9 kPa; loose sigma_zz 48.3 kPa (45.2 + 4.2, the platen forces top / bottom
+    differ by the membrane's net axial force), sigma_h 51.5, p' 50.4 kPa (earlier code
+    versions: membrane share 4.8-6.4 kPa dense, 5.0 loose):
+    the membrane particles are spheres (0.87 mm) against 4.5 mm grains, so the contact
+    normals tilt and the membrane, compressed axially with the specimen, loads the grains
+    axially.  Strict xfail until the model is fixed
+    (reported to the lead)."""
+    for name, k in skeleton.items():
+        assert abs(k["bmb"][2, 2]) < 0.03 * P, name
+        assert k["pm"] == pytest.approx(P, rel=0.03), name
 
 
 def test_no_grain_escapes_up_to_15_percent_axial_strain(runs):
@@ -121,13 +305,25 @@ def test_loose_specimen_contracts_without_a_peak(runs):
 
 def test_dense_and_loose_approach_a_common_critical_state(runs):
     """Towards the critical state the stress ratios converge: the gap between dense and loose
-    eta at 12-15 % strain is less than half the gap in the first 3 %, and both lie between
-    0.9 and 1.8 (friction angles 23-44 degrees).  Measured (example): gap 0.86 -> 0.31,
-    eta 1.38 and 1.07 at 12-15 %."""
+    eta at 12-15 % strain is less than half the gap in the first 3 %; their mean, the
+    critical-state estimate M, lies between 1.0 and 1.3 (critical-state friction angles
+    25-32 degrees, sin phi = 3 M / (6 + M)), the band of the grain friction mu = 0.5, and
+    each lies between 0.9 and 1.45.  The band is set by shearing this test packing (200
+    clumps, the fixture's preparation) with the grains' contact friction changed after the
+    preparation (the example's pair_coeff), eta at 12-15 % dense / loose (mean), on the
+    code versions of issue 10: mu = 0.5 (the material) 1.14 / 1.11 (1.13), 1.11 / 1.22
+    (1.17), 1.11 / 0.99 (1.05); mu = 0.25 0.93 / 0.89 (0.91), 0.91 / 1.06 (0.99); mu = 1.0
+    1.39 / 1.48 (1.44), 1.66 / 1.25 (1.46); mu = 0 (friction ignored) and kt = 0 (no
+    tangential spring: identical trajectories) 0.42 / 0.63 (0.53); mu >= 2 (no effective
+    Coulomb cap) stops with a membrane node lost at the first step of the frictional stage.
+    So a contact law with the friction ignored, halved or doubled, or without the tangential
+    spring, fails; the loose specimen's last bin alone scatters by ~0.2 between code versions
+    (200 clumps), hence the mean."""
     d, l = bins(eta(runs["dense"]["tx"])), bins(eta(runs["loose"]["tx"]))
-    print("eta dense", d, "loose", l)
+    print("eta dense", d, "loose", l, "critical-state mean", 0.5 * (d[-1] + l[-1]))
     assert abs(d[-1] - l[-1]) < 0.5 * abs(d[0] - l[0])
-    assert 0.9 < d[-1] < 1.8 and 0.9 < l[-1] < 1.8
+    assert 1.0 < 0.5 * (d[-1] + l[-1]) < 1.3
+    assert 0.9 < d[-1] < 1.45 and 0.9 < l[-1] < 1.45
 
 
 SHEAR = r"""
@@ -138,65 +334,110 @@ neighbor        0.5e-3 bin
 neigh_modify    exclude type 2 2
 fix             mw memb membrane/wall grid {nrow} {ncol} {first} axis 0 0 pressure 50e3 &
                 kspring 3000 tension 0.1 platens 0 {H0} grains grains material khalili2024.demsph grain
-fix             ig grains nve/clump damp 0.7
-fix             im memb nve/clump damp 0.1
+fix             {gid} grains nve/clump {gdamp}
+fix             {mid} memb nve/clump {mdamp}
 {modify}
 timestep        2e-6
-thermo_style    custom step f_mw[2] f_mw[7] f_mw[9]
+thermo_style    custom step f_mw[2] f_mw[7] f_mw[9] f_mw[4] f_mw[12] ke
 thermo_modify   format float %.15g
+thermo          {nthermo}
 run             {n}
 {after}
 write_dump      all custom out.dump id x y z vx vy vz modify sort id format float %.17g
 """
+DAMPED = dict(gid="ig", gdamp="damp 0.7", mid="im", mdamp="damp 0.1")   # the example's shearing
+# no Cundall damping (conservative but for Coulomb sliding): slower divergence.  New fix IDs:
+# the restart holds the damped integrators' per-atom damping signs under ig / im, which an
+# undamped fix nve/clump of the same ID must not get (it has no array for them)
+UNDAMPED = dict(gid="igu", gdamp="", mid="imu", mdamp="")
 
 
-def _shear(wd, r, restart, n, nprocs=1, modify="fix_modify mw reference top velocity -0.05", after=""):
+def _shear(wd, r, restart, n, nprocs=1, modify="fix_modify mw reference top velocity -0.05", after="",
+           damping=DAMPED, nthermo=0):
     info = r["info"]
     inp = SHEAR.format(restart=restart, nrow=info["nrow"], ncol=info["ncol"], first=info["first"],
-                       H0=info["H0"], modify=modify, n=n, after=after)
+                       H0=info["H0"], modify=modify, n=n, after=after, nthermo=nthermo, **damping)
     log = run_lmp(inp, wd, nprocs)
     return read_dump(wd / "out.dump"), log
 
 
+def _stats(log):
+    """Time statistics of a shearing run's thermo rows: mean q, mean radial stress from the
+    contacts, mean kinetic energy, and eps_v at the end."""
+    from conftest import parse_thermo
+    rows = [row for row in parse_thermo(log) if "f_mw[7]" in row][1:]
+    col = lambda k: np.array([row[k] for row in rows])
+    return dict(q=col("f_mw[7]").mean(), sr=col("f_mw[12]").mean(), ke=col("KinEng").mean(),
+                ev=col("f_mw[4]")[-1], n=len(rows))
+
+
 def test_mpi_one_and_two_ranks_agree(runs, tmp_path):
     """Shearing from the consolidated dense specimen on 1 and 2 ranks (grain contacts, membrane
-    forces with ghost grid neighbours, platen forces, global sums): after 10 steps positions
-    agree to 1e-15 m and velocities to 1e-9 of the largest.  Measured (max differences): 0 m and 3.5e-17 m/s after
-    10 steps, 4.6e-17 m and 1.0e-11 m/s after 50, 2e-10 m after 200: Cundall damping
-    switches with the sign of each velocity, so a round-off difference in a velocity near
-    zero becomes a finite force difference and the trajectories part at ~x2 per step
-    (as for any DEM run with local damping; the test horizon is therefore short)."""
+    forces with ghost grid neighbours, platen forces, global sums), two horizons.
+
+    (1) Trajectories, 400 steps without Cundall damping (grains and membrane): positions agree
+    to 1e-9 m and velocities to 1e-4 of the largest.  The two runs sum ghost forces in a
+    different order and round-off grows chaotically: with damping (which switches with the
+    sign of each velocity) ~x2 per step, so only ~10 steps stay comparable; without it
+    ~x150 per 200 steps.  Measured (max over atoms): 7.7e-16 m / 5.8e-10 after 200 steps,
+    3.4e-13 m / 5.7e-8 after 400, 5e-11 m after 600, 1e-8 m after 800, 1e-6 m after 1000
+    (1.3e-11 m / 1.5e-6 after 400 steps with the example's dtsafety 0.8 version).  Without
+    the forward communication of the ghost clumps' axes: 7.1e-6 m / 0.31 after 400 steps.
+
+    (2) Statistics, 3000 steps (0.6 % axial strain) with the example's damping: trajectories
+    have parted (> 1e-7 m), so the comparison is of time averages over the run (thermo every
+    20 steps): q within 5 %, radial stress from the contacts within 2 %, kinetic energy
+    within 5 %, eps_v at the end within 3e-4.  Tolerances: 1 vs 2 ranks measured 1.0 %,
+    0.40 %, 0.1 % and 1.4e-5 (0.6 %, 0.05 %, 0.05 %, 3.2e-5 on a later code version);
+    without the global sum of the platen and radial forces q on 2 ranks is -50 kPa.  A chaos
+    control (1 rank, platen speed changed by 2e-7
+    relative) differs from the 1-rank run by 1.6 %, 0.1 %, 0.8 % and 9.5e-5 - the
+    tolerances are ~3x the chaotic scatter.  A missing global sum or a rank-dependent force
+    shifts these by far more."""
     rs = runs["dense"]["dir"] / "consolidated.restart"
-    out = []
-    for k, npr in enumerate((1, 2)):
-        wd = tmp_path / f"r{npr}"
-        wd.mkdir()
-        shutil.copy(rs, wd / "c.restart")
-        d, _ = _shear(wd, runs["dense"], "c.restart", 10, npr)
-        out.append(d)
-    for key in ("x", "y", "z"):
-        np.testing.assert_allclose(out[1][key], out[0][key], rtol=0, atol=1e-15, err_msg=key)
-    vmax = max(np.abs(out[0][k]).max() for k in ("vx", "vy", "vz"))
-    for key in ("vx", "vy", "vz"):
-        np.testing.assert_allclose(out[1][key], out[0][key], rtol=0, atol=1e-9 * vmax, err_msg=key)
-    assert np.abs(out[0]["vz"]).max() > 1e-3    # the specimen is really being sheared
+    traj, stats = [], []
+    for npr in (1, 2):
+        for tag, n, damping, nthermo in (("u", 400, UNDAMPED, 0), ("d", 3000, DAMPED, 20)):
+            wd = tmp_path / f"{tag}{npr}"
+            wd.mkdir()
+            shutil.copy(rs, wd / "c.restart")
+            d, log = _shear(wd, runs["dense"], "c.restart", n, npr, damping=damping, nthermo=nthermo)
+            (traj if tag == "u" else stats).append(d if tag == "u" else (d, _stats(log)))
+    dx = max(np.abs(traj[1][k] - traj[0][k]).max() for k in ("x", "y", "z"))
+    vmax = max(np.abs(traj[0][k]).max() for k in ("vx", "vy", "vz"))
+    dv = max(np.abs(traj[1][k] - traj[0][k]).max() for k in ("vx", "vy", "vz")) / vmax
+    (d1, s1), (d2, s2) = stats
+    print("400 undamped steps: dx %.2e m, dv/vmax %.2e" % (dx, dv))
+    print("3000 damped steps, 1 rank:", s1, "\n                   2 ranks:", s2,
+          "\n trajectories parted by %.2e m" % max(np.abs(d2[k] - d1[k]).max() for k in ("x", "y", "z")))
+    assert dx < 1e-9 and dv < 1e-4
+    assert np.abs(traj[0]["vz"]).max() > 1e-3    # the specimen is really being sheared
+    assert s1["n"] == s2["n"] == 150
+    assert s2["q"] == pytest.approx(s1["q"], rel=0.05)
+    assert s2["sr"] == pytest.approx(s1["sr"], rel=0.02)
+    assert s2["ke"] == pytest.approx(s1["ke"], rel=0.05)
+    assert s2["ev"] == pytest.approx(s1["ev"], abs=3e-4)
+    assert s1["q"] > 2 * abs(s1["q"] - s2["q"]) and s1["q"] > 1e5   # sheared: q ~ 250 kPa
 
 
 def test_restart_in_the_middle_of_shearing_continues_identically(runs, tmp_path):
-    """Shearing 100 steps, write_restart, then 10 more, against read_restart + 10 steps: the
-    same positions and velocities to round-off (platen position and velocity, mode,
+    """Shearing 100 steps, write_restart, then 1000 more (with the example's damping, 0.2 %
+    axial strain), against read_restart + 1000 steps, on 1 rank, and the same over 500 steps
+    on 2 ranks: bit-identical positions and velocities (platen position and velocity, mode,
     reference, ring rest lengths from the fix's restart data; contact history from the
-    pair's).  The horizon is short for the reason given in the MPI test."""
-    rs = runs["dense"]["dir"] / "consolidated.restart"
-    a, b = tmp_path / "a", tmp_path / "b"
-    a.mkdir()
-    b.mkdir()
-    shutil.copy(rs, a / "c.restart")
-    ref, _ = _shear(a, runs["dense"], "c.restart", 100, after="write_restart mid.restart\nrun 10")
-    out, log = _shear(a, runs["dense"], "mid.restart", 10, modify="")
-    for key in ("x", "y", "z", "vx", "vy", "vz"):
-        np.testing.assert_allclose(out[key], ref[key], rtol=0, atol=1e-15, err_msg=key)
-    # the restored fix moves the top platen at the restored velocity: -0.05 m/s x 10 steps
+    pair's).  Measured: differences exactly 0 after 10, 300 and 1000 steps, damped or not.
+    Any lost or altered state, even a round-off difference, would be amplified ~x2 per step
+    by the damped dynamics (see the MPI test), so equality over 1000 steps is the check."""
     from conftest import parse_thermo
-    rows = [r for r in parse_thermo(log) if "f_mw[9]" in r]
-    assert rows[-1]["f_mw[9]"] - rows[0]["f_mw[9]"] == pytest.approx(-0.05 * 10 * 2e-6, rel=1e-9)
+    rs = runs["dense"]["dir"] / "consolidated.restart"
+    for npr, n in ((1, 1000), (2, 500)):
+        a = tmp_path / f"a{npr}"
+        a.mkdir()
+        shutil.copy(rs, a / "c.restart")
+        ref, _ = _shear(a, runs["dense"], "c.restart", 100, npr, after=f"write_restart mid.restart\nrun {n}")
+        out, log = _shear(a, runs["dense"], "mid.restart", n, npr, modify="")
+        for key in ("x", "y", "z", "vx", "vy", "vz"):
+            np.testing.assert_array_equal(out[key], ref[key], err_msg=f"{key} on {npr} ranks")
+        # the restored fix moves the top platen at the restored velocity: -0.05 m/s x n steps
+        rows = [r for r in parse_thermo(log) if "f_mw[9]" in r]
+        assert rows[-1]["f_mw[9]"] - rows[0]["f_mw[9]"] == pytest.approx(-0.05 * n * 2e-6, rel=1e-9)
