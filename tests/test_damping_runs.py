@@ -72,3 +72,25 @@ timestep 5e-7
     _cmp(one, read_dump(tmp_path / "cont.300.dump"))
     # the run is damped and has contacts: the velocities changed a lot from the start
     assert np.abs(one["vx"]).max() > 0.0
+
+
+def test_restart_with_damping_read_without_damping(tmp_path):
+    """A restart written by a damped fix nve/clump, continued by a fix of the same ID without
+    damping: the stored signs are dropped (this crashed: the per-atom array was not
+    allocated without damping)."""
+    run_lmp(CAGE + "run 20\nwrite_restart half.restart\n", tmp_path, 1)
+    cont = """
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+read_restart half.restart
+fix cl all property/atom d2_clump 4 ghost yes
+pair_style granular/clump
+pair_coeff * * kn 5e6 kt 5e6 mu 0.5
+fix nve all nve/clump
+timestep 5e-7
+run 20
+"""
+    log = run_lmp(cont, tmp_path, 1)
+    assert "Loop time" in log

@@ -230,6 +230,8 @@ int FixNVEClump::pack_restart(int i, double *buf)
 
 void FixNVEClump::unpack_restart(int nlocal, int nth)
 {
+  // a restart written with damping, read by a fix of the same ID without it: nothing to keep
+  if (!dsign) return;
   double **extra = atom->extra;
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
