@@ -80,7 +80,7 @@ def atoms(L, name, dim=3):
 
 # ---------------------------------------------------------------- analytic clump geometry
 def union_volume(R, a):
-    """Union of two spheres of radius R at +/- a (MODEL.md section 1 formula, l = 2a)."""
+    """Union of two spheres of radius R at +/- a (doc/model.rst, section 1 formula, l = 2a)."""
     l = 2.0 * a
     return 2.0 * (4.0 / 3.0) * np.pi * R**3 - (np.pi / 12.0) * (4 * R + l) * (2 * R - l) ** 2
 

@@ -1,6 +1,6 @@
 """Clump bodies: union mass and inertia, free rigid-body motion, conservation in collisions.
 
-Reference numbers (MODEL.md section 7, Table 3 grain: two 4.5 mm spheres, 80 % overlap,
+Reference numbers (doc/model.rst, section 7, Table 3 grain: two 4.5 mm spheres, 80 % overlap,
 l = 0.9 mm, 2650 kg/m3): union volume 6.1836e-8 m3, mass 1.6387e-4 kg, principal inertia
 3.495e-10 kg m2 about the clump axis and 4.270e-10 kg m2 about a perpendicular axis.
 """
@@ -32,7 +32,7 @@ def one_clump(L, axis=(0, 0, 1), omega=(0, 0, 0), v=(0, 0, 0)):
 
 
 def test_union_formulas_match_reference_numbers():
-    """The analytic union volume and the quadrature inertia reproduce MODEL.md's numbers."""
+    """The analytic union volume and the quadrature inertia reproduce the reference numbers of doc/model.rst, section 7."""
     assert union_volume(R, A) == pytest.approx(6.1836e-8, rel=2e-5)
     ia, ip = union_inertia_numeric(R, A, RHO)
     assert ia == pytest.approx(IA_REF, rel=3e-4)

@@ -1,4 +1,4 @@
-"""Contact law of pair granular/clump against closed-form solutions (MODEL.md sections 1, 6).
+"""Contact law of pair granular/clump against closed-form solutions (doc/model.rst, sections 1 and 6).
 
 Units SI.  Grain of Table 3: spheres of D = 4.5 mm; kn = kt = 5e6 N/m.
 """

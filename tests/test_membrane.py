@@ -1,4 +1,4 @@
-"""fix membrane/wall: geometry, membrane forces, platen contact, bad input (MODEL.md section 5).
+"""fix membrane/wall: geometry, membrane forces, platen contact, bad input (doc/model.rst, section 5: boundaries).
 
 The triaxial tests of the quick specimen (consolidation, drained shearing, MPI, restart)
 are in test_triaxial.py."""

@@ -1,7 +1,6 @@
 """fix membrane/wall boundary: ghost SPH boundary particles on the membrane and the platens
-(MODEL.md section 5: "their position and velocity equal the boundary's at all times, they
-take part in the SPH sums ... so that fluid cannot leave and the wall velocity is imposed on
-the fluid").
+(doc/model.rst, section 5: they move with the membrane nodes and platens, carry their
+velocity, and enter the SPH sums, so that the fluid stays inside and feels the walls' motion).
 
 Scenes: the membrane grid of test_membrane.py (28 x 45 nodes, inner radius 12.5 mm, 48 mm
 high), filled with pore fluid and wrapped in boundary layers by demsph.specimen.sph_particles

@@ -1,4 +1,4 @@
-"""fix sph/drag: the drag law in LAMMPS runs (MODEL.md section 3 and the table of section 6).
+"""fix sph/drag: the drag law in LAMMPS runs (doc/model.rst, section 3 and the table of section 6).
 
 Ergun and settling are physics checks against closed forms; momentum, MPI, restart and bad
 input check the implementation.  The pure law is unit-tested in tests/cpp (demsph_drag.h)."""

@@ -63,7 +63,7 @@ def test_porosity_of_sphere_lattice(probe):
 
 def test_porosity_of_clump_lattice_uses_union_volume():
     """Clumps (80 %, D = 1.0 mm spheres) on the same lattice: the solid volume per cell is the
-    union volume (MODEL.md section 1), not the volume of two spheres."""
+    union volume (doc/model.rst, section 1), not the volume of two spheres."""
     s, D = 1.33e-3, 1.0e-3
     L = new_lammps()
     try:

@@ -178,7 +178,7 @@ def test_hydrostatic_with_fixed_grains_and_archimedes(tmp_path):
     """Fixed grains (D = 1.5245 mm on a 1.5 mm simple cubic lattice: eps = 1 - (pi/6)(D/s)^3
     = 0.450) in a closed column, h = 4 mm = 2.6 D (the paper's h/D), dx = 2 mm, c0 = 3 m/s,
     fluid masses iterated so that rhobar/eps is the hydrostatic Tait density.
-    Eq. 12 and Archimedes (MODEL.md sections 2 and 6): dp/dz = -rho_f(z) g (eq. 29 taken
+    Eq. 12 and Archimedes (doc/model.rst, sections 2 and 6): dp/dz = -rho_f(z) g (eq. 29 taken
     literally would give eps rho_f g = 0.45 rho_f g), and the vertical pressure force on the
     grains is sum_k V_k rho_f(z_k) g, rho_f(z) the compressed Tait density (it rises by 4.6 %
     over the 48 mm column at c0 = 3 m/s).  Measured (2 ranks, 1200 steps, 24 s): eps 0.4503;

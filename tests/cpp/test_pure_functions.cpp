@@ -49,7 +49,7 @@ int main()
   for (double ov : {0.0, 0.2, 0.5, 0.8, 0.95}) {
     const double a = clump_half_length(2 * R, ov), l = 2 * a;
     const double vref = 2.0 * 4.0 / 3.0 * PI * R * R * R - PI / 12.0 * (4 * R + l) * (2 * R - l) * (2 * R - l);
-    check_close("union volume vs MODEL.md formula", clump_volume(R, a), vref, 1e-13);
+    check_close("union volume vs doc/model.rst (section 1) formula", clump_volume(R, a), vref, 1e-13);
     double V, ia, ip, iax, iperp;
     union_numeric(R, a, V, ia, ip);
     clump_inertia_density(R, a, iax, iperp);
@@ -62,7 +62,7 @@ int main()
   clump_inertia_per_mass(R, 0.0, ja, jp);
   check_close("sphere inertia axial", ja, 0.4 * R * R, 1e-13);
   check_close("sphere inertia perp", jp, 0.4 * R * R, 1e-13);
-  // Table 3 grain reference numbers (MODEL.md section 7)
+  // Table 3 grain reference numbers (doc/model.rst, section 7)
   const double a80 = clump_half_length(4.5e-3, 0.8);
   check_close("Table 3 half length", a80, 0.45e-3, 1e-13);
   check_close("Table 3 mass", 2650.0 * clump_volume(R, a80), 1.6387e-4, 1e-4);
