@@ -54,6 +54,20 @@ namespace DEMSPH {
     return wall_distance(w, c, n);
   }
 
+  // what fix wall/clump shares through extract(WallState::EXTRACT_KEY) (read-only for the
+  // reader): per wall (0, 1) its geometry, the rate of its coordinate (dR/dt for the
+  // cylinder), and the normal force of the grains on it with the contacts of the last force
+  // evaluation (step stamp)
+  struct WallState {
+    int nwall = 0;
+    WallGeometry wall[2];
+    double rate[2] = {0.0, 0.0};
+    double fn[2] = {0.0, 0.0};
+    int ncontacts[2] = {0, 0};
+    long long stamp = -1;
+    static constexpr const char *EXTRACT_KEY = "demsph:wall";
+  };
+
 }    // namespace DEMSPH
 }    // namespace LAMMPS_NS
 

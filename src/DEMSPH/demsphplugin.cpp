@@ -9,7 +9,9 @@
 #include "lammps.h"
 #include "version.h"
 
+#include "compute_triaxial.h"
 #include "fix_demsph_dtguard.h"
+#include "fix_membrane.h"
 #include "fix_membrane_wall.h"
 #include "fix_neigh_history_clump.h"
 #include "fix_nve_clump.h"
@@ -39,6 +41,14 @@ static Fix *nve_clump_creator(LAMMPS *lmp, int argc, char **argv)
 static Fix *membrane_wall_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixMembraneWall(lmp, argc, argv);
+}
+static Fix *membrane_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixMembrane(lmp, argc, argv);
+}
+static Compute *triaxial_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new ComputeTriaxial(lmp, argc, argv);
 }
 static Fix *sph_drag_creator(LAMMPS *lmp, int argc, char **argv)
 {
@@ -113,6 +123,18 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "wall/clump";
   plugin.info = "DEMSPH rigid walls touching each sphere of a clump with the grain contact law";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_clump_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "membrane";
+  plugin.info = "DEMSPH flexible membrane of a triaxial specimen (grid, springs, follower pressure)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &membrane_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "compute";
+  plugin.name = "triaxial";
+  plugin.info = "DEMSPH volume, strains and stresses of a triaxial specimen";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &triaxial_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "fix";

@@ -23,8 +23,10 @@
 #include "demsph_servo.h"
 #include "domain.h"
 #include "error.h"
+#include "input.h"
 #include "memory.h"
 #include "update.h"
+#include "variable.h"
 
 #include <cmath>
 #include <cstring>
@@ -44,7 +46,7 @@ static const char *const WALLSTYLES[] = {"xplane", "yplane", "zplane", "zcylinde
 ------------------------------------------------------------------------- */
 
 FixWallClump::FixWallClump(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), history(nullptr)
+    Fix(lmp, narg, arg), area_var(nullptr), area_ivar(-1), history(nullptr)
 {
   const char *style = "fix wall/clump";
   if (narg < 6) utils::missing_cmd_args(FLERR, style, error);
@@ -130,8 +132,15 @@ FixWallClump::FixWallClump(LAMMPS *lmp, int narg, char **arg) :
       parse_motion(narg, arg, iarg);
     } else if (strcmp(kw, "area") == 0) {
       need(1);
-      area = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      if (area <= 0.0) error->all(FLERR, "Illegal fix wall/clump area {}: must be > 0", arg[iarg + 1]);
+      delete[] area_var;
+      area_var = nullptr;
+      if (utils::strmatch(arg[iarg + 1], "^v_")) {
+        area_var = utils::strdup(arg[iarg + 1] + 2);
+        area = 0.0;
+      } else {
+        area = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        if (area <= 0.0) error->all(FLERR, "Illegal fix wall/clump area {}: must be > 0", arg[iarg + 1]);
+      }
       iarg += 2;
     } else if (strcmp(kw, "height") == 0) {
       need(1);
@@ -156,7 +165,7 @@ FixWallClump::FixWallClump(LAMMPS *lmp, int narg, char **arg) :
     } else
       error->all(FLERR, "Unknown fix wall/clump keyword {}", kw);
   }
-  if (motion == MOTION_SERVO && area <= 0.0 &&
+  if (motion == MOTION_SERVO && area <= 0.0 && !area_var &&
       !(wallstyle == DEMSPH::WALL_ZCYLINDER && height > 0.0))
     error->all(FLERR, "Fix wall/clump motion servo needs the area of the stress: area A (or, for "
                "zcylinder, height H for the lateral area 2 pi R H)");
@@ -186,6 +195,7 @@ FixWallClump::FixWallClump(LAMMPS *lmp, int narg, char **arg) :
     atom->add_callback(Atom::RESTART);
     for (int i = 0; i < atom->nlocal; i++) FixWallClump::set_arrays(i);
   }
+  publish_geometry();    // readable from the start (a compute may be initialised first)
 }
 
 /* ---------------------------------------------------------------------- */
@@ -197,6 +207,7 @@ FixWallClump::~FixWallClump()
     atom->delete_callback(id, Atom::RESTART);
   }
   memory->destroy(history);
+  delete[] area_var;
 }
 
 void FixWallClump::post_constructor()
@@ -214,6 +225,7 @@ void *FixWallClump::extract(const char *str, int &dim)
   dim = 0;
   if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
   if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
+  if (strcmp(str, DEMSPH::WallState::EXTRACT_KEY) == 0) return (void *) &state;
   return nullptr;
 }
 
@@ -264,6 +276,13 @@ void FixWallClump::parse_motion(int narg, char **arg, int &iarg)
 void FixWallClump::init()
 {
   geom.init(lmp, true);
+  if (area_var) {
+    area_ivar = input->variable->find(area_var);
+    if (area_ivar < 0) error->all(FLERR, "Fix wall/clump {} area: variable {} does not exist", id, area_var);
+    if (!input->variable->equalstyle(area_ivar))
+      error->all(FLERR, "Fix wall/clump {} area: variable {} is not equal-style", id, area_var);
+  }
+  publish_geometry();
 
   dtlimits.clear();
   const DEMSPH::ClumpView cv = geom.view(atom);
@@ -306,10 +325,31 @@ void FixWallClump::post_integrate()
   if (wallstyle == DEMSPH::WALL_ZCYLINDER && wall[0].pos <= 0.0)
     error->all(FLERR, "Fix wall/clump {}: the cylinder radius shrank to {} at step {}", id,
                wall[0].pos, update->ntimestep);
+  publish_geometry();
 }
 
-double FixWallClump::wall_area(int w) const
+// the walls' geometry and rates in the shared state (forces: post_force)
+void FixWallClump::publish_geometry()
 {
+  state.nwall = nwall;
+  for (int w = 0; w < nwall; w++) {
+    state.wall[w] = wall[w];
+    const double sign = (wallstyle != DEMSPH::WALL_ZCYLINDER && wall[w].side == 0) ? -1.0 : 1.0;
+    state.rate[w] = sign * vwall[w];
+  }
+}
+
+double FixWallClump::wall_area(int w)
+{
+  if (area_var) {
+    if (area_ivar < 0) area_ivar = input->variable->find(area_var);
+    if (area_ivar < 0) error->all(FLERR, "Fix wall/clump {} area: variable {} does not exist", id, area_var);
+    const double a = input->variable->compute_equal(area_ivar);
+    if (!(a > 0.0))
+      error->all(FLERR, "Fix wall/clump {} area: variable {} gives {} at step {}: must be > 0", id,
+                 area_var, a, update->ntimestep);
+    return a;
+  }
   if (area > 0.0) return area;
   if (wallstyle == DEMSPH::WALL_ZCYLINDER && height > 0.0) return 2.0 * M_PI * wall[w].pos * height;
   return 0.0;
@@ -404,11 +444,13 @@ void FixWallClump::post_force(int vflag)
   MPI_Allreduce(&loc[0][0], &all[0][0], 12, MPI_DOUBLE, MPI_SUM, world);
 
   for (double &o : out) o = 0.0;
+  // area v_name: evaluated once per force evaluation, after the contact sums
+  const double avar = area_var ? wall_area(0) : 0.0;
   for (int w = 0; w < nwall; w++) {
     // servo for the next step (not at a setup after the first: a continuation keeps the
     // velocity of the step before, so "run N" equals "run N/2; run N/2" and restarts)
     const int nc = (int) lround(all[w][4]);
-    const double A = wall_area(w);
+    const double A = area_var ? avar : wall_area(w);
     const double sigma = (A > 0.0) ? all[w][3] / A : 0.0;
     if (motion == MOTION_SERVO && !(update->setupflag && servo_started)) {
       const double vfollow = nc ? all[w][5] / nc : 0.0;
@@ -427,6 +469,12 @@ void FixWallClump::post_force(int vflag)
     o[7] = sigma;
   }
   if (motion == MOTION_SERVO) servo_started = 1;
+  publish_geometry();
+  for (int w = 0; w < nwall; w++) {
+    state.fn[w] = all[w][3];
+    state.ncontacts[w] = (int) lround(all[w][4]);
+  }
+  state.stamp = update->ntimestep;
 }
 
 double FixWallClump::compute_vector(int n)
@@ -462,6 +510,7 @@ void FixWallClump::restart(char *buf)
     vwall[1] = list[4];
     servo_started = (int) list[5];
   }
+  publish_geometry();
 }
 
 /* ----------------------------------------------------------------------

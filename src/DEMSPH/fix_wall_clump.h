@@ -62,6 +62,9 @@ class FixWallClump : public Fix {
   double vwall[2];    // velocity of each wall along its outward normal (dR/dt: cylinder)
   int motion;
   double servo_p, servo_alpha, servo_vmax, area, height;
+  char *area_var;       // area v_name: an equal-style variable, evaluated at each servo step
+  int area_ivar;
+  DEMSPH::WallState state;    // shared through extract(DEMSPH::WallState::EXTRACT_KEY)
   int servo_started;    // the servo velocity was computed once (restart: kept)
 
   int nhist;          // history values per atom: nwall x 2 spheres x 3 (0 without friction)
@@ -73,7 +76,8 @@ class FixWallClump : public Fix {
   DEMSPH::ClumpGeometry geom{"Fix wall/clump"};
   DEMSPH::DtLimits dtlimits;
 
-  double wall_area(int w) const;
+  double wall_area(int w);
+  void publish_geometry();
   void parse_motion(int narg, char **arg, int &iarg);
 };
 

@@ -761,6 +761,11 @@ void *PairGranularClump::extract(const char *str, int &dim)
   dim = 0;
   if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
   if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
+  // the mixed coefficients per type pair (ContactCoeffs **, [itype][jtype], after init_one)
+  if (strcmp(str, "demsph:contact_coeffs") == 0) {
+    dim = 2;
+    return (void *) coeffs;
+  }
   return nullptr;
 }
 

@@ -1,0 +1,58 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   DEMSPH package for LAMMPS: coupled DEM-SPH for saturated sand.
+   compute triaxial: volume, height, strains and stresses of a triaxial specimen from the
+   shared state of fix membrane, the walls of fix wall/clump and the grain-membrane contacts
+   re-evaluated with the coefficients of pair granular/clump (doc/compute_triaxial.rst).
+------------------------------------------------------------------------- */
+
+#ifdef COMPUTE_CLASS
+// clang-format off
+ComputeStyle(triaxial,ComputeTriaxial);
+// clang-format on
+#else
+
+#ifndef LMP_COMPUTE_TRIAXIAL_H
+#define LMP_COMPUTE_TRIAXIAL_H
+
+#include "compute.h"
+#include "demsph_clump_geometry.h"
+#include "demsph_contact.h"
+#include "demsph_membrane.h"
+#include "demsph_wall.h"
+
+#include <string>
+
+namespace LAMMPS_NS {
+
+class ComputeTriaxial : public Compute {
+ public:
+  static constexpr int NOUT = 15;    // doc/compute_triaxial.rst, output table
+  ComputeTriaxial(class LAMMPS *, int, char **);
+  ~ComputeTriaxial() override;
+  void init() override;
+  void init_list(int, class NeighList *) override;
+  void compute_vector() override;
+  int modify_param(int, char **) override;
+
+ protected:
+  std::string mem_id, wall_id[2];
+  const DEMSPH::MembraneState *mem;
+  const DEMSPH::WallState *walls[2];
+  int wall_index[2];
+  DEMSPH::ContactCoeffs **coeffs;
+  class NeighList *list;
+  int memtype_mask_ok;
+  double vref, href;
+  int ref_set;
+  double grain_volume;
+  double contact[3];          // radial force sums (all, middle half), escapes
+  bigint contact_stamp;
+  DEMSPH::ClumpGeometry geom{"Compute triaxial"};
+
+  void contacts();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,139 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   DEMSPH package for LAMMPS: coupled DEM-SPH for saturated sand.
+   The membrane's laws (stateless, header-only, unit-tested in tests/cpp) and the shared
+   membrane state.
+
+   Grid: node (row, col) is the atom with tag first + row * ncol + col, row 0 at the bottom
+   end, col counterclockwise about the axis (outward normals).  With the left, right,
+   lower and upper neighbours of a node (an end row uses the node itself for the missing
+   one):
+     t_theta = x_right - x_left,  t_z = x_up - x_down,  N = t_theta x t_z
+     n = N / |N|                   outward normal (e_theta x e_z = e_r)
+     A = |N| / 4                   tributary area (half a cell at the end rows)
+     A_in = A (r - r_m) / r        its share of the inner face (r: distance from the axis)
+     F = k (|d| - l0) d / |d|      spring from the node to a neighbour at d
+   Volume: the membrane centre surface (two triangles per cell) closed by the end planes
+   (fans about the axis point), V_c = 1/6 sum a.(b x c); the specimen (inner face) volume
+   is V = V_c - r_m A_lateral.  Used by fix membrane (fix_membrane.cpp) and read through
+   MembraneState by compute triaxial; the same formulas as fix membrane/wall.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_DEMSPH_MEMBRANE_H
+#define LMP_DEMSPH_MEMBRANE_H
+
+#include <cmath>
+#include <vector>
+
+namespace LAMMPS_NS {
+namespace DEMSPH {
+
+  // unnormalised grid normal N (4 A long) and the ring tangent t_theta; returns |N|
+  inline double membrane_normal(const double *xl, const double *xr, const double *xd,
+                                const double *xu, double tt[3], double n[3])
+  {
+    const double tz[3] = {xu[0] - xd[0], xu[1] - xd[1], xu[2] - xd[2]};
+    for (int d = 0; d < 3; d++) tt[d] = xr[d] - xl[d];
+    n[0] = tt[1] * tz[2] - tt[2] * tz[1];
+    n[1] = tt[2] * tz[0] - tt[0] * tz[2];
+    n[2] = tt[0] * tz[1] - tt[1] * tz[0];
+    return std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+
+  // the tributary area |N| / 4 of a node
+  inline double membrane_area(double nlen) { return 0.25 * nlen; }
+
+  // the inner-face fraction (r - r_m) / r of a node at distance r from the axis
+  inline double membrane_inner_fraction(double r, double rm) { return (r > rm) ? (r - rm) / r : 0.0; }
+
+  // spring between xi and xj of stiffness k and rest length l0: adds the force on i to f
+  inline void membrane_spring(const double *xi, const double *xj, double k, double l0, double f[3])
+  {
+    const double d[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
+    const double L = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (L <= 0.0) return;
+    const double s = k * (L - l0) / L;
+    f[0] += s * d[0];
+    f[1] += s * d[1];
+    f[2] += s * d[2];
+  }
+
+  // triangle (a, b, c): adds a.(b x c) / 6 to vol and its area to area; returns the signed
+  // area of its projection on the xy plane
+  inline double membrane_triangle(const double *a, const double *b, const double *c, double &vol,
+                                  double &area)
+  {
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double nx = u[1] * w[2] - u[2] * w[1], ny = u[2] * w[0] - u[0] * w[2],
+                 nz = u[0] * w[1] - u[1] * w[0];
+    area += 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
+    const double bc[3] = {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2],
+                          b[0] * c[1] - b[1] * c[0]};
+    vol += (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]) / 6.0;
+    return 0.5 * nz;
+  }
+
+  // contribution of the cell owned by node p = (r, c) (corners p, right pr, upper-right pd,
+  // upper pu) to the volume and lateral area
+  inline void membrane_cell(const double *p, const double *pr, const double *pd, const double *pu,
+                            double &vol, double &area)
+  {
+    membrane_triangle(p, pr, pd, vol, area);
+    membrane_triangle(p, pd, pu, vol, area);
+  }
+
+  // the closing fans of the end planes: bottom (ref = axis point in the bottom plane) and
+  // top; the bottom fan is oriented downwards, the top one upwards.  Returns the signed
+  // projected area of the top fan triangle (its cross-section share)
+  inline double membrane_bottom_fan(const double *ref, const double *p, const double *pr, double &vol)
+  {
+    double dummy = 0.0;
+    return membrane_triangle(ref, pr, p, vol, dummy);
+  }
+  inline double membrane_top_fan(const double *ref, const double *p, const double *pr, double &vol)
+  {
+    double dummy = 0.0;
+    return membrane_triangle(ref, p, pr, vol, dummy);
+  }
+
+  // ring rest length (mean spacing of the row) and axial rest length ((1 - tension) times
+  // the mean distance of two rows) from the sums over the ncol columns
+  inline double membrane_ring_spacing(double sum, int ncol) { return sum / ncol; }
+  inline double membrane_axial_rest(double sum, int ncol, double tension)
+  {
+    return (1.0 - tension) * sum / ncol;
+  }
+
+  /* the membrane state owned by fix membrane, read by other styles through
+     extract(MembraneState::EXTRACT_KEY) (never written by them).  Per-node data of the
+     nodes owned by this rank, indexed by the local atom index (size nlocal; zero for
+     atoms that are not membrane nodes). */
+  struct MembraneState {
+    int nrow = 0, ncol = 0;
+    long long first = 0;       // tag of node (0, 0)
+    double xc = 0.0, yc = 0.0;    // axis (parallel to z)
+    double rm = 0.0;            // particle radius of the membrane
+    int groupbit = 0;           // the membrane's group
+    std::vector<double> ring;     // mean ring spacing of each row
+    std::vector<double> axial;    // mean distance of rows r and r + 1
+    std::vector<double> rrow;     // mean distance of the row's nodes from the axis
+    std::vector<double> zrow;     // mean z of each row
+    std::vector<double> normal;   // 3 per local atom: unit outward normal
+    std::vector<double> area;     // per local atom: tributary area |N| / 4
+    std::vector<double> area_in;  // per local atom: inner-face area A (r - r_m) / r
+    double zbot = 0.0, ztop = 0.0;    // the end planes
+    double volume = 0.0;        // specimen volume enclosed by the inner face and the end planes
+    double height = 0.0;        // ztop - zbot
+    double lateral = 0.0;       // lateral area of the centre surface
+    double top_area = 0.0;      // cross-section of the top row polygon
+    double area_radial = 0.0;     // sum over rows 1 .. nrow-2 of A_in n.e_r (projected inner area)
+    double area_radial_mid = 0.0; // the same over the middle half of the rows
+    double pressure = 0.0;      // the follower pressure of this step
+    long long stamp = -1;       // time step the geometry belongs to
+    static constexpr const char *EXTRACT_KEY = "demsph:membrane";
+  };
+
+}    // namespace DEMSPH
+}    // namespace LAMMPS_NS
+
+#endif

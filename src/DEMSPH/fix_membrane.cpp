@@ -1,0 +1,524 @@
+/* ----------------------------------------------------------------------
+   DEMSPH package for LAMMPS: fix membrane (see doc/fix_membrane.rst)
+
+   The laws are those of demsph_membrane.h (the same formulas as fix membrane/wall).  Per
+   step:
+     post_integrate  the end planes are read from the wall fixes (or stay at fixed z) and the
+                     end rows are pinned to them (z, v_z; clamped: also v_x = v_y = 0)
+     pre_force       the shared state from the positions of the step (after the ghost
+                     communication): per local node its neighbours, normal, tributary and
+                     inner-face areas; per row the ring spacing, the axial distance, the mean
+                     radius and height; the volume, lateral area, top cross-section: one
+                     MPI_Allreduce of 4 nrow + 5 doubles (the only one per step)
+     post_force      F_i = -p A_i (r_i - r_m)/r_i n_i - c (v_i - <v_nbr>) + sum springs;
+                     end rows: F_z = 0 (clamped: F = 0)
+------------------------------------------------------------------------- */
+
+#include "fix_membrane.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "demsph_styles.h"
+#include "domain.h"
+#include "error.h"
+#include "group.h"
+#include "input.h"
+#include "modify.h"
+#include "update.h"
+#include "variable.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+/* ----------------------------------------------------------------------
+   fix ID group membrane grid NROW NCOL FIRST axis XC YC pressure P|v_name kspring K
+       (walls BOTTOM_ID TOP_ID | planes ZBOT ZTOP) keyword value ...
+   keywords: ends free|clamped, rest follow|fixed, tension T, damping C, dtcheck MODE
+------------------------------------------------------------------------- */
+
+FixMembrane::FixMembrane(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg), pvar(nullptr)
+{
+  const char *style = "fix membrane";
+  pressure = -1.0;
+  pvar_index = -1;
+  kspring = -1.0;
+  axial_pre = 0.1;
+  cdamp = 0.0;
+  rest_follow = 1;
+  clamp_ends = 0;
+  wall_state[0] = wall_state[1] = nullptr;
+  wall_index[0] = wall_index[1] = -1;
+  zend[0] = zend[1] = vend[0] = vend[1] = 0.0;
+  dt_limit = 0.0;
+  periodic = 0;
+
+  int have_grid = 0, have_axis = 0, have_ends = 0;
+  int iarg = 3;
+  while (iarg < narg) {
+    const char *kw = arg[iarg];
+    auto need = [&](int n) {
+      if (iarg + n >= narg) utils::missing_cmd_args(FLERR, fmt::format("{} {}", style, kw), error);
+    };
+    if (strcmp(kw, "grid") == 0) {
+      need(3);
+      st.nrow = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      st.ncol = utils::inumeric(FLERR, arg[iarg + 2], false, lmp);
+      st.first = utils::tnumeric(FLERR, arg[iarg + 3], false, lmp);
+      if (st.nrow < 2) error->all(FLERR, "Illegal fix membrane grid rows {}: must be >= 2", arg[iarg + 1]);
+      if (st.ncol < 4) error->all(FLERR, "Illegal fix membrane grid columns {}: must be >= 4", arg[iarg + 2]);
+      if (st.first < 1) error->all(FLERR, "Illegal fix membrane grid first ID {}: must be >= 1", arg[iarg + 3]);
+      have_grid = 1;
+      iarg += 4;
+    } else if (strcmp(kw, "axis") == 0) {
+      need(2);
+      st.xc = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      st.yc = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      have_axis = 1;
+      iarg += 3;
+    } else if (strcmp(kw, "pressure") == 0) {
+      need(1);
+      delete[] pvar;
+      pvar = nullptr;
+      if (utils::strmatch(arg[iarg + 1], "^v_")) {
+        pvar = utils::strdup(arg[iarg + 1] + 2);
+        pressure = 0.0;
+      } else {
+        pressure = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        if (pressure < 0.0) error->all(FLERR, "Illegal fix membrane pressure {}: must be >= 0", arg[iarg + 1]);
+      }
+      iarg += 2;
+    } else if (strcmp(kw, "kspring") == 0) {
+      need(1);
+      kspring = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (kspring <= 0.0) error->all(FLERR, "Illegal fix membrane kspring {}: must be > 0", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(kw, "walls") == 0) {
+      need(2);
+      wall_id[0] = arg[iarg + 1];
+      wall_id[1] = arg[iarg + 2];
+      have_ends = 1;
+      iarg += 3;
+    } else if (strcmp(kw, "planes") == 0) {
+      need(2);
+      zend[0] = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      zend[1] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (zend[1] <= zend[0])
+        error->all(FLERR, "Illegal fix membrane planes {} {}: ZTOP must be above ZBOT", arg[iarg + 1], arg[iarg + 2]);
+      wall_id[0].clear();
+      wall_id[1].clear();
+      have_ends = 1;
+      iarg += 3;
+    } else if (strcmp(kw, "ends") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "free") == 0) clamp_ends = 0;
+      else if (strcmp(arg[iarg + 1], "clamped") == 0) clamp_ends = 1;
+      else error->all(FLERR, "Illegal fix membrane ends {}: must be free or clamped", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(kw, "rest") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "follow") == 0) rest_follow = 1;
+      else if (strcmp(arg[iarg + 1], "fixed") == 0) rest_follow = 0;
+      else error->all(FLERR, "Illegal fix membrane rest {}: must be follow or fixed", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(kw, "tension") == 0) {
+      need(1);
+      axial_pre = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (axial_pre < 0.0 || axial_pre >= 0.5)
+        error->all(FLERR, "Illegal fix membrane tension {}: must be in [0, 0.5)", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(kw, "damping") == 0) {
+      need(1);
+      cdamp = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (cdamp < 0.0) error->all(FLERR, "Illegal fix membrane damping {}: must be >= 0", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(kw, "dtcheck") == 0) {
+      need(1);
+      dtlimits.mode = DEMSPH::parse_dtcheck(lmp, style, arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Unknown fix membrane keyword {}", kw);
+  }
+  if (!have_grid) error->all(FLERR, "Fix membrane: missing keyword grid NROW NCOL FIRST");
+  if (!have_axis) error->all(FLERR, "Fix membrane: missing keyword axis XC YC");
+  if (pressure < 0.0) error->all(FLERR, "Fix membrane: missing keyword pressure P|v_name");
+  if (kspring < 0.0) error->all(FLERR, "Fix membrane: missing keyword kspring K");
+  if (!have_ends) error->all(FLERR, "Fix membrane: missing keyword walls BOTTOM_ID TOP_ID or planes ZBOT ZTOP");
+  if (!atom->radius_flag || !atom->rmass_flag)
+    error->all(FLERR, "Fix membrane requires atom attributes radius and rmass (atom_style sphere)");
+  if (atom->map_style == Atom::MAP_NONE)
+    error->all(FLERR, "Fix membrane requires an atom map (atom_modify map array or hash)");
+
+  st.groupbit = groupbit;
+  restart_global = 1;
+  dynamic_group_allow = 0;
+}
+
+FixMembrane::~FixMembrane()
+{
+  delete[] pvar;
+}
+
+int FixMembrane::setmask()
+{
+  return POST_INTEGRATE | PRE_FORCE | POST_FORCE;
+}
+
+void FixMembrane::post_constructor()
+{
+  DEMSPH::ensure_dtguard(lmp);
+}
+
+void *FixMembrane::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, DEMSPH::MembraneState::EXTRACT_KEY) == 0) return (void *) &st;
+  if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
+  return nullptr;
+}
+
+int FixMembrane::grid_index(long long t) const
+{
+  const long long k = t - st.first;
+  if (k < 0 || k >= (long long) st.nrow * st.ncol) return -1;
+  return (int) k;
+}
+
+double FixMembrane::current_pressure()
+{
+  if (!pvar) return pressure;
+  if (pvar_index < 0) pvar_index = input->variable->find(pvar);
+  if (pvar_index < 0) error->all(FLERR, "Fix membrane {}: variable {} does not exist", id, pvar);
+  const double p = input->variable->compute_equal(pvar_index);
+  if (p < 0.0) error->all(FLERR, "Fix membrane {}: variable {} gives a negative pressure {}", id, pvar, p);
+  return p;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixMembrane::init()
+{
+  if (pvar) {
+    pvar_index = input->variable->find(pvar);
+    if (pvar_index < 0) error->all(FLERR, "Fix membrane {}: variable {} does not exist", id, pvar);
+    if (!input->variable->equalstyle(pvar_index))
+      error->all(FLERR, "Fix membrane {}: variable {} is not equal-style", id, pvar);
+  }
+  periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+
+  // the end planes: the lo wall of the bottom fix, the hi wall of the top fix (zplane
+  // walls of fix wall/clump defined before this fix: their post_integrate moves them first)
+  const int me_index = modify->find_fix(id);
+  for (int e = 0; e < 2; e++) {
+    wall_state[e] = nullptr;
+    if (wall_id[e].empty()) continue;
+    const int ifix = modify->find_fix(wall_id[e]);
+    if (ifix < 0) error->all(FLERR, "Fix membrane {} walls: fix {} does not exist", id, wall_id[e]);
+    Fix *f = modify->fix[ifix];
+    int dim = 0;
+    auto *ws = (const DEMSPH::WallState *) f->extract(DEMSPH::WallState::EXTRACT_KEY, dim);
+    if (!ws)
+      error->all(FLERR, "Fix membrane {} walls: fix {} is not a fix wall/clump (it is {})", id, wall_id[e], f->style);
+    if (ifix > me_index)
+      error->all(FLERR, "Fix membrane {} walls: fix wall/clump {} must be defined before fix membrane", id, wall_id[e]);
+    wall_index[e] = -1;
+    for (int w = 0; w < ws->nwall; w++)
+      if (ws->wall[w].style == DEMSPH::WALL_ZPLANE && ws->wall[w].side == e) wall_index[e] = w;
+    if (wall_index[e] < 0)
+      error->all(FLERR, "Fix membrane {} walls: fix {} has no zplane {} wall", id, wall_id[e], e ? "HI" : "LO");
+    wall_state[e] = ws;
+  }
+
+  // the group must be exactly the grid's atoms
+  int nbad = 0, nmem = 0;
+  double rmax = 0.0, mmin = 1.0e300;
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int k = grid_index(atom->tag[i]);
+    const bool inmem = atom->mask[i] & groupbit;
+    if (inmem) {
+      if (k < 0) nbad++;
+      nmem++;
+      rmax = MAX(rmax, atom->radius[i]);
+      mmin = MIN(mmin, atom->rmass[i]);
+    } else if (k >= 0)
+      nbad++;
+  }
+  int loc[2] = {nbad, nmem}, all[2];
+  MPI_Allreduce(loc, all, 2, MPI_INT, MPI_SUM, world);
+  if (all[0])
+    error->all(FLERR, "Fix membrane {}: {} atoms break the grid: group {} must be exactly the atoms with IDs {} to {}",
+               id, all[0], group->names[igroup], st.first, st.first + (long long) st.nrow * st.ncol - 1);
+  if (all[1] != st.nrow * st.ncol)
+    error->all(FLERR, "Fix membrane {}: group {} has {} atoms, the grid {} x {} needs {}", id,
+               group->names[igroup], all[1], st.nrow, st.ncol, st.nrow * st.ncol);
+  MPI_Allreduce(&rmax, &st.rm, 1, MPI_DOUBLE, MPI_MAX, world);
+  double mall;
+  MPI_Allreduce(&mmin, &mall, 1, MPI_DOUBLE, MPI_MIN, world);
+
+  // the spring net (as fix membrane/wall): omega_max = 2 sqrt(2 k / m), factor 2 of safety;
+  // the explicit relative dashpot: c dt / m < 2, factor 2 for the mean
+  dt_limit = 0.5 / sqrt(2.0 * kspring / mall);
+  if (cdamp > 0.0) dt_limit = MIN(dt_limit, 0.5 * mall / cdamp);
+  dtlimits.clear();
+  dtlimits.add(dt_limit, fmt::format("membrane springs, min(0.5 / sqrt(2 k / m_min), 0.5 m_min / "
+                                     "damping) with k = {:.6g}, m_min = {:.6g} kg, damping = {:.6g}",
+                                     kspring, mall, cdamp));
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixMembrane::read_walls()
+{
+  for (int e = 0; e < 2; e++) {
+    if (!wall_state[e]) {
+      vend[e] = 0.0;
+      continue;
+    }
+    zend[e] = wall_state[e]->wall[wall_index[e]].pos;
+    vend[e] = wall_state[e]->rate[wall_index[e]];
+  }
+}
+
+void FixMembrane::pin_end_rows()
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    const int row = grid_index(atom->tag[i]) / st.ncol;
+    if (row == 0 || row == st.nrow - 1) {
+      const int e = row ? 1 : 0;
+      x[i][2] = zend[e];
+      v[i][2] = vend[e];
+      if (clamp_ends) v[i][0] = v[i][1] = 0.0;
+    }
+  }
+}
+
+void FixMembrane::post_integrate()
+{
+  read_walls();
+  pin_end_rows();
+}
+
+void FixMembrane::setup_pre_force(int)
+{
+  read_walls();
+  pin_end_rows();
+  comm->forward_comm();    // the pinned end rows on the ghosts too (setup only)
+  update_state();
+  if (st.top_area <= 0.0)
+    error->all(FLERR, "Fix membrane {}: grid columns must run counterclockwise about the axis ({} {}): "
+               "the top row encloses a signed area {}", id, st.xc, st.yc, st.top_area);
+}
+
+void FixMembrane::pre_force(int)
+{
+  update_state();
+}
+
+void FixMembrane::setup(int vflag)
+{
+  post_force(vflag);
+}
+
+/* ----------------------------------------------------------------------
+   the shared state of this step (see the top of the file)
+------------------------------------------------------------------------- */
+
+void FixMembrane::update_state()
+{
+  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal;
+  double **x = atom->x;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  st.normal.assign(3 * (size_t) nlocal, 0.0);
+  st.area.assign(nlocal, 0.0);
+  st.area_in.assign(nlocal, 0.0);
+  nbr.assign(4 * (size_t) nlocal, -1);
+  const int n = 4 * nrow + 5;
+  std::vector<double> loc(n, 0.0);
+  sums.assign(n, 0.0);
+
+  auto node = [&](int i, int r, int c) {
+    const tagint t = (tagint) (st.first + (long long) r * ncol + ((c % ncol + ncol) % ncol));
+    int j = atom->map(t);
+    if (j < 0)
+      error->one(FLERR, "Fix membrane {}: grid neighbour {} of membrane atom {} is not on this rank or its "
+                 "ghosts: increase comm_modify cutoff", id, t, tag[i]);
+    return periodic ? domain->closest_image(i, j) : j;
+  };
+
+  const double ref_bot[3] = {st.xc, st.yc, zend[0]}, ref_top[3] = {st.xc, st.yc, zend[1]};
+  double vol = 0.0, alat = 0.0, atop = 0.0, arad = 0.0, arad_mid = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const int k = grid_index(tag[i]);
+    const int r = k / ncol, c = k % ncol;
+    int *nb = &nbr[4 * (size_t) i];
+    nb[0] = node(i, r, c - 1);
+    nb[1] = node(i, r, c + 1);
+    nb[2] = (r > 0) ? node(i, r - 1, c) : i;
+    nb[3] = (r < nrow - 1) ? node(i, r + 1, c) : i;
+    double tt[3], N[3];
+    const double nn = DEMSPH::membrane_normal(x[nb[0]], x[nb[1]], x[nb[2]], x[nb[3]], tt, N);
+    const double rx = x[i][0] - st.xc, ry = x[i][1] - st.yc, rn = sqrt(rx * rx + ry * ry);
+    if (nn > 0.0) {
+      const double area = DEMSPH::membrane_area(nn);
+      const double inner = DEMSPH::membrane_inner_fraction(rn, st.rm);
+      double *e = &st.normal[3 * (size_t) i];
+      e[0] = N[0] / nn;
+      e[1] = N[1] / nn;
+      e[2] = N[2] / nn;
+      st.area[i] = area;
+      st.area_in[i] = area * inner;
+      if (rn > 0.0) {
+        const double ar = area * inner * (e[0] * rx + e[1] * ry) / rn;
+        if (r > 0 && r < nrow - 1) arad += ar;
+        if (4 * r >= nrow && 4 * r < 3 * nrow) arad_mid += ar;
+      }
+    }
+    const int jr = nb[1];
+    loc[r] += sqrt((x[jr][0] - x[i][0]) * (x[jr][0] - x[i][0]) + (x[jr][1] - x[i][1]) * (x[jr][1] - x[i][1]) +
+                   (x[jr][2] - x[i][2]) * (x[jr][2] - x[i][2]));
+    loc[2 * nrow + r] += rn;
+    loc[3 * nrow + r] += x[i][2];
+    if (r + 1 < nrow) {
+      const int ju = nb[3], jd = node(i, r + 1, c + 1);
+      loc[nrow + r] += sqrt((x[ju][0] - x[i][0]) * (x[ju][0] - x[i][0]) + (x[ju][1] - x[i][1]) * (x[ju][1] - x[i][1]) +
+                            (x[ju][2] - x[i][2]) * (x[ju][2] - x[i][2]));
+      DEMSPH::membrane_cell(x[i], x[jr], x[jd], x[ju], vol, alat);
+    }
+    if (r == nrow - 1) atop += DEMSPH::membrane_top_fan(ref_top, x[i], x[jr], vol);
+    if (r == 0) DEMSPH::membrane_bottom_fan(ref_bot, x[i], x[jr], vol);
+  }
+  loc[4 * nrow] = vol;
+  loc[4 * nrow + 1] = alat;
+  loc[4 * nrow + 2] = atop;
+  loc[4 * nrow + 3] = arad;
+  loc[4 * nrow + 4] = arad_mid;
+  MPI_Allreduce(loc.data(), sums.data(), n, MPI_DOUBLE, MPI_SUM, world);
+
+  st.ring.resize(nrow);
+  st.axial.assign(nrow, 0.0);
+  st.rrow.resize(nrow);
+  st.zrow.resize(nrow);
+  for (int r = 0; r < nrow; r++) {
+    st.ring[r] = DEMSPH::membrane_ring_spacing(sums[r], ncol);
+    if (r + 1 < nrow) st.axial[r] = sums[nrow + r] / ncol;
+    st.rrow[r] = sums[2 * nrow + r] / ncol;
+    st.zrow[r] = sums[3 * nrow + r] / ncol;
+  }
+  st.lateral = sums[4 * nrow + 1];
+  st.volume = sums[4 * nrow] - st.rm * st.lateral;
+  st.top_area = sums[4 * nrow + 2];
+  st.area_radial = sums[4 * nrow + 3];
+  st.area_radial_mid = sums[4 * nrow + 4];
+  st.zbot = zend[0];
+  st.ztop = zend[1];
+  st.height = zend[1] - zend[0];
+  st.stamp = update->ntimestep;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixMembrane::post_force(int)
+{
+  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal;
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  if (st.stamp != update->ntimestep || (int) nbr.size() < 4 * nlocal) update_state();
+  const double p = current_pressure();
+  st.pressure = p;
+  // rest follow: the rows' current spacing; rest fixed: frozen at the first step after the
+  // switch (or restored from a restart file)
+  if (rest_follow || (int) ltrow.size() != nrow) ltrow = st.ring;
+  std::vector<double> lz(nrow, 0.0);
+  for (int r = 0; r + 1 < nrow; r++) lz[r] = DEMSPH::membrane_axial_rest(sums[nrow + r], ncol, axial_pre);
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const int row = grid_index(tag[i]) / ncol;
+    const int *nb = &nbr[4 * (size_t) i];
+    if (st.area[i] > 0.0) {
+      const double *e = &st.normal[3 * (size_t) i];
+      const double rx = x[i][0] - st.xc, ry = x[i][1] - st.yc;
+      const double inner = DEMSPH::membrane_inner_fraction(sqrt(rx * rx + ry * ry), st.rm);
+      const double area = st.area[i];
+      f[i][0] -= p * area * inner * e[0];
+      f[i][1] -= p * area * inner * e[1];
+      f[i][2] -= p * area * inner * e[2];
+    }
+    // relative dashpot on the velocity relative to the mean of the grid neighbours
+    if (cdamp > 0.0) {
+      double vm[3] = {0.0, 0.0, 0.0};
+      for (int q = 0; q < 4; q++)
+        for (int d = 0; d < 3; d++) vm[d] += 0.25 * v[nb[q]][d];
+      for (int d = 0; d < 3; d++) f[i][d] -= cdamp * (v[i][d] - vm[d]);
+    }
+    for (int q = 0; q < 4; q++) {
+      const int j = nb[q];
+      if (j == i) continue;
+      const double l0 = (q < 2) ? ltrow[row] : ((q == 2) ? lz[row - 1] : lz[row]);
+      DEMSPH::membrane_spring(x[i], x[j], kspring, l0, f[i]);
+    }
+    if (row == 0 || row == nrow - 1) {
+      f[i][2] = 0.0;
+      if (clamp_ends) f[i][0] = f[i][1] = 0.0;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   fix_modify ID rest follow|fixed
+------------------------------------------------------------------------- */
+
+int FixMembrane::modify_param(int narg, char **arg)
+{
+  if (strcmp(arg[0], "rest") == 0) {
+    if (narg < 2) utils::missing_cmd_args(FLERR, "fix_modify rest", error);
+    if (strcmp(arg[1], "follow") == 0) rest_follow = 1;
+    else if (strcmp(arg[1], "fixed") == 0) {
+      if (rest_follow) ltrow.clear();    // frozen at the next force evaluation
+      rest_follow = 0;
+    } else
+      error->all(FLERR, "Illegal fix_modify {} rest {}: must be follow or fixed", id, arg[1]);
+    return 2;
+  }
+  return 0;
+}
+
+/* ----------------------------------------------------------------------
+   restart: only the frozen ring rest lengths (used when the command says rest fixed);
+   every setting comes from the command that reads the restart
+------------------------------------------------------------------------- */
+
+void FixMembrane::write_restart(FILE *fp)
+{
+  std::vector<double> list = {(double) (rest_follow ? 0 : ltrow.size())};
+  if (!rest_follow)
+    for (double v : ltrow) list.push_back(v);
+  int n = (int) (list.size() * sizeof(double));
+  if (comm->me == 0) {
+    fwrite(&n, sizeof(int), 1, fp);
+    fwrite(list.data(), sizeof(double), list.size(), fp);
+  }
+}
+
+void FixMembrane::restart(char *buf)
+{
+  auto *list = (double *) buf;
+  const int nl = (int) list[0];
+  if (!rest_follow && nl == st.nrow) ltrow.assign(list + 1, list + 1 + nl);
+}
+
+double FixMembrane::memory_usage()
+{
+  return (double) (st.normal.size() + st.area.size() + st.area_in.size()) * sizeof(double) +
+      (double) nbr.size() * sizeof(int);
+}
