@@ -4,6 +4,7 @@
 #include "demsph_contact.h"
 #include "demsph_drag.h"
 #include "demsph_kernel.h"
+#include "demsph_membrane.h"
 #include "demsph_servo.h"
 
 #include <cmath>
@@ -312,6 +313,72 @@ int main()
     check_close("servo cap", platen_servo_velocity(3.1e4, P, A, kn, nc, dt, 0.5, 1e-3), -1e-3, 1e-15);
     check_close("servo without contact approaches", platen_servo_velocity(0.0, P, A, kn, 0, dt, 0.5, 0.05), -0.05, 1e-15);
     check_close("servo above target retreats", platen_servo_velocity(2 * P, P, A, kn, 0, dt, 0.5, 0.05), 0.05, 1e-15);
+  }
+
+  // --- membrane laws (demsph_membrane.h) on an undeformed cylinder grid: ncol nodes per
+  // ring at radius rc, nrow rows from z = 0 to z = H (closed forms of the polygonal prism)
+  {
+    const int ncol = 45, nrow = 28;
+    const double rc = 12.935e-3, H = 48e-3, rm = 0.435e-3, dz = H / (nrow - 1);
+    auto X = [&](int r, int c, double *x) {
+      c = ((c % ncol) + ncol) % ncol;
+      const double th = 2.0 * PI * c / ncol;
+      x[0] = rc * std::cos(th);
+      x[1] = rc * std::sin(th);
+      x[2] = r * dz;
+    };
+    double vol = 0.0, alat = 0.0, atop = 0.0, asum = 0.0, ring = 0.0, axial = 0.0, maxdev = 0.0;
+    const double bot[3] = {0.0, 0.0, 0.0}, top[3] = {0.0, 0.0, H};
+    for (int r = 0; r < nrow; r++)
+      for (int c = 0; c < ncol; c++) {
+        double p[3], xl[3], xr[3], xd[3], xu[3], pd[3], tt[3], N[3];
+        X(r, c, p);
+        X(r, c - 1, xl);
+        X(r, c + 1, xr);
+        X(r > 0 ? r - 1 : r, c, xd);
+        X(r < nrow - 1 ? r + 1 : r, c, xu);
+        const double nl = membrane_normal(xl, xr, xd, xu, tt, N);
+        asum += membrane_area(nl);
+        // the normal of a regular grid is radial
+        for (int d = 0; d < 2; d++) maxdev = std::fmax(maxdev, std::fabs(N[d] / nl - p[d] / rc));
+        maxdev = std::fmax(maxdev, std::fabs(N[2] / nl));
+        if (r > 0 && r < nrow - 1 && c == 3)
+          check_close("interior tributary area rc sin(2 pi / n) dz", membrane_area(nl),
+                      rc * std::sin(2 * PI / ncol) * dz, 1e-12);
+        ring += std::sqrt((xr[0] - p[0]) * (xr[0] - p[0]) + (xr[1] - p[1]) * (xr[1] - p[1]));
+        if (r + 1 < nrow) {
+          X(r + 1, c + 1, pd);
+          axial += dz;
+          membrane_cell(p, xr, pd, xu, vol, alat);
+        }
+        if (r == nrow - 1) atop += membrane_top_fan(top, p, xr, vol);
+        if (r == 0) membrane_bottom_fan(bot, p, xr, vol);
+      }
+    check_close("regular grid normal = radial unit vector", maxdev, 0.0, 0.0, 1e-14);
+    const double prism = 0.5 * ncol * rc * rc * std::sin(2 * PI / ncol) * H;
+    const double lateral = ncol * 2.0 * rc * std::sin(PI / ncol) * H;
+    check_close("volume of the grid = polygonal prism", vol, prism, 1e-12);
+    check_close("lateral area of the grid = polygon perimeter x H", alat, lateral, 1e-12);
+    check_close("top cross-section = polygon area", atop, 0.5 * ncol * rc * rc * std::sin(2 * PI / ncol), 1e-12);
+    // the tributary areas (normal from the neighbours two columns apart, half cells at the
+    // end rows) sum to the lateral area times cos(pi / n) (-> the lateral area as n grows)
+    check_close("tributary areas sum = lateral area cos(pi/n)", asum, lateral * std::cos(PI / ncol), 1e-12);
+    check_close("inner-face volume V_c - r_m A", vol - rm * alat,
+                0.5 * ncol * rc * rc * std::sin(2 * PI / ncol) * H - rm * lateral, 1e-12);
+    check_close("ring spacing = chord", membrane_ring_spacing(ring / nrow, ncol), 2 * rc * std::sin(PI / ncol), 1e-12);
+    check_close("axial rest length (1 - t) dz", membrane_axial_rest(axial / (nrow - 1), ncol, 0.1) * ncol,
+                0.9 * dz * ncol, 1e-12);
+    check_close("inner fraction (r - r_m) / r", membrane_inner_fraction(rc, rm), (rc - rm) / rc, 1e-15);
+    check_close("inner fraction inside r_m", membrane_inner_fraction(0.5 * rm, rm), 0.0, 0.0, 0.0);
+    // spring: k (L - l0) along d
+    const double xi[3] = {0.0, 0.0, 0.0}, xj[3] = {3.0, 4.0, 0.0};
+    double f[3] = {0.0, 0.0, 0.0};
+    membrane_spring(xi, xj, 2.0, 4.0, f);
+    check_close("spring force x", f[0], 2.0 * (5.0 - 4.0) * 0.6, 1e-15);
+    check_close("spring force y", f[1], 2.0 * (5.0 - 4.0) * 0.8, 1e-15);
+    double g[3] = {0.0, 0.0, 0.0};
+    membrane_spring(xi, xj, 2.0, 6.0, g);
+    check_close("compressed spring pushes apart", g[0], -2.0 * 0.6, 1e-15);
   }
 
   std::printf("%d passed, %d failed\n", checks - failures, failures);
