@@ -70,7 +70,7 @@ fix nve fluid nve
 fix damp fluid viscous $(100*1000*v_dx^3)
 timestep {dt}
 run {n}
-write_dump all custom final.dump id type z d_pf modify sort id format float %.14g
+write_dump all custom final.dump id type z d_demsph_pf modify sort id format float %.14g
 """
 
 
@@ -103,7 +103,7 @@ def main():
         e_p = float(np.sqrt(np.mean((u - ua) ** 2)) / umax)
         dh, loop_h, _, n_h = case(HYDRO, dx, 20e-3, 0.03)
         fh = dh["type"] == 1
-        zh, ph = dh["z"][fh], dh["d_pf"][fh]
+        zh, ph = dh["z"][fh], dh["d_demsph_pf"][fh]
         m = (zh > 4e-3) & (zh < 16e-3)
         e_h = float(abs(np.polyfit(zh[m], ph[m], 1)[0] / (-1000 * 9.81) - 1))
         rows.append(dict(dx=dx, pois_err=e_p, pois_loop=loop, pois_steps=n, hyd_err=e_h,

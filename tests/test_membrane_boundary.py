@@ -175,14 +175,14 @@ run 100
 COMPRESS = r"""
 fix if fluid nve
 fix im memb nve/clump damp 0.7
-variable rb atom d_rhobar
+variable rb atom d_demsph_rhobar
 compute rho fluid reduce ave v_rb
 thermo_style custom step f_mw[9] f_mw[1] c_rho
 thermo_modify format float %.15g
 thermo 100
 run 500
 fix_modify mw top velocity -0.15
-dump d all custom 500 comp.*.dump id type x y z vx vy vz d_rhobar
+dump d all custom 500 comp.*.dump id type x y z vx vy vz d_demsph_rhobar
 dump_modify d sort id format float %.17g
 run 500
 compute ch fluid chunk/atom bin/1d z 0.0 0.00556 units box

@@ -74,7 +74,7 @@ def test_porosity_with_a_named_clump_array(given):
     L = _commands(text + "run 0\n")
     try:
         t = L.numpy.extract_atom("type")
-        eps = L.numpy.extract_atom("d_eps")[t == 1][0]
+        eps = L.numpy.extract_atom("d_demsph_eps")[t == 1][0]
     finally:
         L.close()
     expected = 1 - union_volume(R, a) / s**3
@@ -92,7 +92,7 @@ def test_property_given_to_the_drag_fix_is_used_by_the_pair():
     L = _commands(text + "group grains type 2\nfix d grains sph/drag property geom\nrun 0\n")
     try:
         t = L.numpy.extract_atom("type")
-        eps = L.numpy.extract_atom("d_eps")[t == 1][0]
+        eps = L.numpy.extract_atom("d_demsph_eps")[t == 1][0]
     finally:
         L.close()
     assert eps == pytest.approx(1 - union_volume(R, a) / s**3, rel=0.01)
@@ -122,7 +122,7 @@ def test_property_none_means_single_spheres():
     L = _commands(text + "run 0\n")
     try:
         t = L.numpy.extract_atom("type")
-        eps = L.numpy.extract_atom("d_eps")[t == 1][0]
+        eps = L.numpy.extract_atom("d_demsph_eps")[t == 1][0]
     finally:
         L.close()
     assert eps == pytest.approx(1 - np.pi / 6 * (2 * (R + a)) ** 3 / s**3, rel=0.01)
@@ -198,8 +198,8 @@ def test_reissued_pair_style_starts_from_the_defaults():
         assert L.extract_pair("epsmin") == pytest.approx(0.2)
         L.command("run 0")
         n = L.extract_global("nlocal")
-        pf = L.numpy.extract_atom("d_pf")[:n]
-        rb = L.numpy.extract_atom("d_rhobar")[:n]
+        pf = L.numpy.extract_atom("d_demsph_pf")[:n]
+        rb = L.numpy.extract_atom("d_demsph_rhobar")[:n]
         # pback back to 0: p is the bare Tait pressure of the summation density
         np.testing.assert_allclose(pf, 1000 * 100 / 7 * ((rb / 1000) ** 7 - 1), rtol=1e-10)
         # dtcheck: the first said warn, the default is error
@@ -290,12 +290,12 @@ def test_restart_keeps_an_explicit_property_name(tmp_path):
     look for d2_clump and stop."""
     text, s, R, a = clump_lattice("fix g all property/atom d2_geom 4 ghost yes", "property geom",
                                   _set_axis("d2_geom"))
-    run_lmp(text + "run 0\nwrite_dump all custom a.dump id d_eps modify sort id format float %.17g\n"
+    run_lmp(text + "run 0\nwrite_dump all custom a.dump id d_demsph_eps modify sort id format float %.17g\n"
             "write_restart r.restart\n", tmp_path, 1)
     run_lmp("read_restart r.restart\nfix g all property/atom d2_geom 4 ghost yes\n"
-            "run 0\nwrite_dump all custom b.dump id d_eps modify sort id format float %.17g\n",
+            "run 0\nwrite_dump all custom b.dump id d_demsph_eps modify sort id format float %.17g\n",
             tmp_path, 1)
     from conftest import read_dump
     ea, eb = read_dump(tmp_path / "a.dump"), read_dump(tmp_path / "b.dump")
-    np.testing.assert_allclose(eb["d_eps"], ea["d_eps"], rtol=1e-14)
-    assert ea["d_eps"].max() == pytest.approx(1 - union_volume(R, a) / s**3, rel=0.01)
+    np.testing.assert_allclose(eb["d_demsph_eps"], ea["d_demsph_eps"], rtol=1e-14)
+    assert ea["d_demsph_eps"].max() == pytest.approx(1 - union_volume(R, a) / s**3, rel=0.01)

@@ -46,7 +46,7 @@ pair_style sph/porous h 4e-3 rho0 1000 c0 3 mu 1e-3 property none
 pair_coeff * * fluid solid
 neighbor 4e-4 bin
 run 0
-variable mg atom mass*d_eps*1000/(d_rhobar+(type==2))
+variable mg atom mass*d_demsph_eps*1000/(d_demsph_rhobar+(type==2))
 label it
 variable k loop 4
 set type 1 mass v_mg
@@ -114,7 +114,7 @@ pair_style sph/porous h 4e-3 rho0 1000 c0 3 mu ${mu} property none
 pair_coeff * * fluid solid
 neighbor 4e-4 bin
 run 0
-variable mg atom mass*d_eps*1000/(d_rhobar+(type==2))
+variable mg atom mass*d_demsph_eps*1000/(d_demsph_rhobar+(type==2))
 set type 1 mass v_mg
 run 0
 set type 1 mass v_mg

@@ -40,7 +40,7 @@ pair_coeff * * fluid solid
 run 0
 """)
     t = L.numpy.extract_atom("type")
-    eps = L.numpy.extract_atom("d_eps")
+    eps = L.numpy.extract_atom("d_demsph_eps")
     return eps[t == 1].copy(), box
 
 
@@ -111,7 +111,7 @@ thermo_modify format float %.17g
 thermo 50
 timestep 1e-5
 run 200
-write_dump all custom final.dump id x y z vx vy vz fx fy fz d_pf d_eps modify sort id format float %.17g
+write_dump all custom final.dump id x y z vx vy vz fx fy fz d_demsph_pf d_demsph_eps modify sort id format float %.17g
 """
 
 
@@ -131,7 +131,7 @@ def test_total_momentum_of_fluid_and_grains_is_conserved(tmp_path):
     assert np.abs(P - P[0]).max() < 1e-12 * scale
     assert abs(ke[-1] - ke[0]) > 1e-3 * ke[0], "forces must act (kinetic energy changes)"
     d = read_dump(tmp_path / "final.dump")
-    assert d["d_eps"].min() < 0.97, "grains must lower the porosity somewhere"
+    assert d["d_demsph_eps"].min() < 0.97, "grains must lower the porosity somewhere"
 
 
 @pytest.mark.parametrize("nprocs", [2, 4])
@@ -150,7 +150,7 @@ def test_ranks_give_same_result(tmp_path, nprocs):
     fs = np.abs(a["fx"]).max()
     for k in ("fx", "fy", "fz"):
         np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-9 * fs)
-    np.testing.assert_allclose(a["d_pf"], b["d_pf"], rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(a["d_demsph_pf"], b["d_demsph_pf"], rtol=1e-10, atol=1e-9)
 
 
 BASE = """
@@ -220,13 +220,13 @@ neighbor 0.3e-3 bin
 fix nve all nve
 timestep 1e-5
 run 100
-write_dump all custom cont.dump id x y z vx vy vz fx fy fz d_pf d_eps modify sort id format float %.17g
+write_dump all custom cont.dump id x y z vx vy vz fx fy fz d_demsph_pf d_demsph_eps modify sort id format float %.17g
 """
     run_lmp(cont, tmp_path, 1)
     out = read_dump(tmp_path / "cont.dump")
     for k in ("x", "y", "z", "vx", "vy", "vz"):
         np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-14 * max(np.abs(ref[k]).max(), 1e-30))
-    np.testing.assert_allclose(out["d_pf"], ref["d_pf"], rtol=1e-10, atol=1e-8)
+    np.testing.assert_allclose(out["d_demsph_pf"], ref["d_demsph_pf"], rtol=1e-10, atol=1e-8)
 
 
 HYBRID = """

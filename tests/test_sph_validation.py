@@ -51,7 +51,7 @@ fix nve fluid nve
 fix damp fluid viscous 1e-4
 timestep 1e-5
 run {n}
-write_dump all custom final.dump id type z vz fz mass d_pf d_rhobar d_eps modify sort id format float %.14g
+write_dump all custom final.dump id type z vz fz mass d_demsph_pf d_demsph_rhobar d_demsph_eps modify sort id format float %.14g
 """
 
 
@@ -71,10 +71,10 @@ def test_hydrostatic_static_balance(tmp_path):
 def test_hydrostatic_gradient_after_settling(tmp_path):
     """dp/dz = -rho_f g in the interior (2h from walls) within 1 % (measured 0.14 %)."""
     d = _hydro(tmp_path, 2000)
-    z, p = d["z"], d["d_pf"]
+    z, p = d["z"], d["d_demsph_pf"]
     sel = (z > 4e-3) & (z < 16e-3)
     slope = np.polyfit(z[sel], p[sel], 1)[0]
-    rho_f = np.mean(d["d_rhobar"][sel] / d["d_eps"][sel])
+    rho_f = np.mean(d["d_demsph_rhobar"][sel] / d["d_demsph_eps"][sel])
     assert abs(-slope / (rho_f * G) - 1) < 0.01
     assert np.abs(d["vz"]).max() < 1e-3
 
@@ -145,7 +145,7 @@ neighbor $(0.2*v_dx) bin
 compute p all pair sph/porous
 run 0
 variable rh atom 1000*(1+1000*9.81*(v_H-z)/v_B)^(1/7)
-variable mg atom mass*d_eps*v_rh/(d_rhobar+(type==3))
+variable mg atom mass*d_demsph_eps*v_rh/(d_demsph_rhobar+(type==3))
 label it
 variable k loop 12
 set type 1 mass v_mg
@@ -162,7 +162,7 @@ thermo_modify format float %.10g
 thermo 100
 timestep 1e-4
 run 1200
-write_dump all custom grains.dump id type z fz d_pf d_rhobar d_eps modify sort id format float %.14g
+write_dump all custom grains.dump id type z fz d_demsph_pf d_demsph_rhobar d_demsph_eps modify sort id format float %.14g
 """
 
 
@@ -198,9 +198,9 @@ def test_hydrostatic_with_fixed_grains_and_archimedes(tmp_path):
     print("grain force / sum V rho_f(z) g:", ratio)
     assert np.abs(ratio - 1).max() < 0.02                 # the issue's 2 %, at every output
     fl = d["type"] == 1
-    z, p = d["z"][fl], d["d_pf"][fl]
+    z, p = d["z"][fl], d["d_demsph_pf"][fl]
     interior = (z > 0.012) & (z < 0.036)
-    eps = d["d_eps"][fl][interior]
+    eps = d["d_demsph_eps"][fl][interior]
     assert eps.mean() == pytest.approx(0.450, abs=0.0045)  # the lattice's porosity within 1 %
     for lo, hi in [(0.008, 0.040), (0.012, 0.036), (0.0, 0.048)]:
         edges = np.arange(lo, hi + 1e-9, 0.003)
@@ -255,9 +255,9 @@ def test_extrapolated_wall_pressure_holds_with_walls_2h_thick(tmp_path):
     (tmp_path / "x").mkdir()
     (tmp_path / "s").mkdir()
     d = _hydro_walls(tmp_path / "x", "4.1e-3", "wall extrapolate gravity 0 0 -9.81")
-    z, p = d["z"], d["d_pf"]
+    z, p = d["z"], d["d_demsph_pf"]
     sel = (z > 0.004) & (z < 0.016)
-    rho_f = np.mean(d["d_rhobar"][sel] / d["d_eps"][sel])
+    rho_f = np.mean(d["d_demsph_rhobar"][sel] / d["d_demsph_eps"][sel])
     slope = -np.polyfit(z[sel], p[sel], 1)[0] / (rho_f * G)
     az = np.abs(d["fz"] / d["mass"]).max()
     print("extrapolate: slope", slope, "max|az|/g", az / G, "max|vz|", np.abs(d["vz"]).max())

@@ -58,14 +58,14 @@ def _uniform(hdx, delta, pback=0.0, n=10, dx=1e-3):
     try:
         kw = dict(box=n * dx, dx=dx, h=hdx * dx, pback=pback)
         L.commands_string(UNIFORM.format(m=RHO0 * dx**3, **kw))
-        rb = L.numpy.extract_atom("d_rhobar")[:L.extract_global("nlocal")]
+        rb = L.numpy.extract_atom("d_demsph_rhobar")[:L.extract_global("nlocal")]
         assert np.ptp(rb) < 1e-12 * rb[0]
         m = RHO0 * dx**3 * RHO0 * (1 + delta) / rb[0]
         L.command(f"set type 1 mass {float(m)!r}")
         L.command("run 0")
         nloc = L.extract_global("nlocal")
-        pf = L.numpy.extract_atom("d_pf")[:nloc].copy()
-        rb = L.numpy.extract_atom("d_rhobar")[:nloc].copy()
+        pf = L.numpy.extract_atom("d_demsph_pf")[:nloc].copy()
+        rb = L.numpy.extract_atom("d_demsph_rhobar")[:nloc].copy()
         pv = L.extract_compute("pv", 0, 0)     # global scalars of this run 0
         pe = L.extract_compute("pe", 0, 0)
         ea = L.numpy.extract_compute("pea", 1, 1)[:nloc].copy()
@@ -235,7 +235,7 @@ compute pfix all pressure NULL fix
 thermo_style custom step vol c_pfix[1] c_pfix[2] c_pfix[3] c_pfix[4] c_pfix[5] c_pfix[6]
 thermo_modify format float %.17g
 run 0
-write_dump all custom drag.dump id type x y z mass d_rhobar f_drag[1] f_drag[2] f_drag[3] modify sort id format float %.17g
+write_dump all custom drag.dump id type x y z mass d_demsph_rhobar f_drag[1] f_drag[2] f_drag[3] modify sort id format float %.17g
 """
 
 
@@ -263,7 +263,7 @@ def test_drag_virial_equals_the_sum_over_grain_fluid_pairs(tmp_path):
     for k in np.flatnonzero(gr):
         dx = x[k] - x[fl]
         dx -= box * np.round(dx / box)
-        wv = d["mass"][fl] / d["d_rhobar"][fl] * _wendland(np.linalg.norm(dx, axis=1), h)
+        wv = d["mass"][fl] / d["d_demsph_rhobar"][fl] * _wendland(np.linalg.norm(dx, axis=1), h)
         phi = wv / wv.sum()
         F = np.array([d["f_drag[1]"][k], d["f_drag[2]"][k], d["f_drag[3]"][k]])
         vir += np.einsum("j,ja,b->ab", phi, dx, F)

@@ -189,8 +189,8 @@ void FixSPHDrag::init()
   if (!comm->ghost_velocity) error->all(FLERR, "Fix sph/drag requires comm_modify vel yes");
 
   int flag, cols;
-  idx_rho = atom->find_custom("rhobar", flag, cols);
-  idx_eps = atom->find_custom("eps", flag, cols);
+  idx_rho = atom->find_custom("demsph_rhobar", flag, cols);
+  idx_eps = atom->find_custom("demsph_eps", flag, cols);
   if (idx_rho < 0 || idx_eps < 0) error->all(FLERR, "Fix sph/drag requires the per-atom fields of pair sph/porous");
   geom.init(lmp, true);
 

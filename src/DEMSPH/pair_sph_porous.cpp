@@ -63,8 +63,8 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
 
   // per-atom fields for dumps, variables, computes and the Python module
   int flag, cols;
-  if (atom->find_custom("rhobar", flag, cols) < 0)
-    modify->add_fix(fmt::format("{} all property/atom d_rhobar d_eps d_pf ghost yes", FIELDS_FIX));
+  if (atom->find_custom("demsph_rhobar", flag, cols) < 0)
+    modify->add_fix(fmt::format("{} all property/atom d_demsph_rhobar d_demsph_eps d_demsph_pf ghost yes", FIELDS_FIX));
 }
 
 PairSPHPorous::~PairSPHPorous()
@@ -214,15 +214,15 @@ void PairSPHPorous::coeff(int narg, char **arg)
 void PairSPHPorous::find_fields()
 {
   int flag, cols;
-  idx_rho = atom->find_custom("rhobar", flag, cols);
+  idx_rho = atom->find_custom("demsph_rhobar", flag, cols);
   if (idx_rho < 0 || flag != 1 || cols != 0)
-    error->all(FLERR, "Pair sph/porous requires the per-atom property d_rhobar");
-  idx_eps = atom->find_custom("eps", flag, cols);
+    error->all(FLERR, "Pair sph/porous requires the per-atom property d_demsph_rhobar");
+  idx_eps = atom->find_custom("demsph_eps", flag, cols);
   if (idx_eps < 0 || flag != 1 || cols != 0)
-    error->all(FLERR, "Pair sph/porous requires the per-atom property d_eps");
-  idx_p = atom->find_custom("pf", flag, cols);
+    error->all(FLERR, "Pair sph/porous requires the per-atom property d_demsph_eps");
+  idx_p = atom->find_custom("demsph_pf", flag, cols);
   if (idx_p < 0 || flag != 1 || cols != 0)
-    error->all(FLERR, "Pair sph/porous requires the per-atom property d_pf");
+    error->all(FLERR, "Pair sph/porous requires the per-atom property d_demsph_pf");
 }
 
 void PairSPHPorous::init_style()

@@ -50,7 +50,7 @@ class PairSPHPorous : public Pair {
   double gvec[3];                  // gravity for the extrapolated wall pressure
   int *role;                       // per type: NONE, FLUID, BOUNDARY, SOLID
   double B;                        // Tait stiffness c0^2 rho0 / gamma
-  int idx_rho, idx_eps, idx_p;     // custom per-atom arrays d_rhobar, d_eps, d_pf
+  int idx_rho, idx_eps, idx_p;     // custom per-atom arrays d_demsph_rhobar, d_demsph_eps, d_demsph_pf
   double vmax_seen;
   double amax;                     // largest clump half-length a among the grains
 
