@@ -12,6 +12,7 @@
 #include "compute_triaxial.h"
 #include "fix_demsph_dtguard.h"
 #include "fix_membrane.h"
+#include "fix_membrane_boundary.h"
 #include "fix_membrane_wall.h"
 #include "fix_neigh_history_clump.h"
 #include "fix_nve_clump.h"
@@ -65,6 +66,10 @@ static Fix *dtguard_creator(LAMMPS *lmp, int argc, char **argv)
 static Fix *neigh_history_clump_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixNeighHistoryClump(lmp, argc, argv);
+}
+static Fix *membrane_boundary_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixMembraneBoundary(lmp, argc, argv);
 }
 static Command *set_clump_creator(LAMMPS *lmp)
 {
@@ -147,6 +152,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "NEIGH_HISTORY/CLUMP";
   plugin.info = "DEMSPH internal: contact history of pair granular/clump";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &neigh_history_clump_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "membrane/boundary";
+  plugin.info = "DEMSPH ghost SPH boundary particles on a fix membrane and its end walls";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &membrane_boundary_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "command";
