@@ -48,11 +48,11 @@ NEW = ("fix bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL fr
        "motion servo 50e3 0.5 0.05 area v_A\n"
        f"fix mb memb membrane grid ${{nrow}} ${{ncol}} ${{first}} axis 0 0 {MEM} walls bot top\n"
        "compute tx grains triaxial membrane mb walls bot top\n"
-       "variable A equal c_tx[11]\n")
+       "variable A equal c_tx\n")
 INTEG = "fix ig grains nve/clump damp 0.0\nfix im memb nve/clump damp 0.7\n"
 FMT = "thermo_modify format float %.17g\nthermo 100\n"
 OUT_OLD = "thermo_style custom step f_mw[1] f_mw[2] f_mw[5] f_mw[12] f_mw[16] f_mw[10] f_mw[9]\n" + FMT
-OUT_NEW = ("thermo_style custom step c_tx[1] c_tx[2] c_tx[5] c_tx[6] c_tx[12] c_tx[14] f_top[15] "
+OUT_NEW = ("thermo_style custom step c_tx c_tx[1] c_tx[2] c_tx[5] c_tx[6] c_tx[12] c_tx[14] f_top[15] "
            "c_tx[7] c_tx[8] c_tx[10] c_tx[11] c_tx[3] c_tx[4]\n" + FMT)
 
 
@@ -109,6 +109,7 @@ def test_sigma1_is_the_wall_force_over_the_mean_cross_section(pair_of_runs):
     for r in rb:
         A = r["c_tx[1]"] / r["c_tx[2]"]
         assert r["c_tx[11]"] == pytest.approx(A, rel=1e-15)
+        assert r["c_tx"] == r["c_tx[11]"]
         assert r["c_tx[14]"] == r["f_top[15]"]
         assert r["c_tx[5]"] == pytest.approx(r["f_top[15]"] / A, rel=1e-15, abs=1e-300)
         assert r["c_tx[7]"] == pytest.approx(r["c_tx[5]"] - r["c_tx[6]"], rel=1e-15, abs=1e-9)

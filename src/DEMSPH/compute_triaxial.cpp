@@ -82,6 +82,8 @@ ComputeTriaxial::ComputeTriaxial(LAMMPS *lmp, int narg, char **arg) :
   if (mem_id.empty()) error->all(FLERR, "Compute triaxial: missing keyword membrane FIX_ID");
   if (wall_id[0].empty()) error->all(FLERR, "Compute triaxial: missing keyword walls BOTTOM_ID TOP_ID");
 
+  scalar_flag = 1;    // the cross-section V / H alone (cheap: no contact evaluation)
+  extscalar = 0;
   vector_flag = 1;
   size_vector = NOUT;
   extvector = 0;
@@ -212,23 +214,30 @@ void ComputeTriaxial::contacts()
       }
       if (!(mask[g] & groupbit) || !(mask[m] & mem->groupbit)) continue;
       if (!newton && m >= nlocal) continue;    // counted by the owner of the node
-      const int row = (int) (((long long) tag[m] - mem->first) / ncol);
-      const bool rows = row > 0 && row < nrow - 1, mid = 4 * row >= nrow && 4 * row < 3 * nrow;
-      if (!rows && !mid) continue;
-      const DEMSPH::ContactCoeffs c = coeffs[type[g]][type[m]];
-      const double meff = rmass[g] * rmass[m] / (rmass[g] + rmass[m]);
       const double Rg = cv.sphere_radius(g), Rm = cv.sphere_radius(m);
-      const double rx = x[m][0] - mem->xc, ry = x[m][1] - mem->yc, rn = sqrt(rx * rx + ry * ry);
-      if (rn <= 0.0) continue;
       const double radsum = Rg + Rm;
       double cm[3];
       cv.centre(m, 0, cm);
+      // quick rejection: the grain's bounding sphere clear of the node
+      {
+        const double dx = x[g][0] - cm[0], dy = x[g][1] - cm[1], dz = x[g][2] - cm[2];
+        const double rb = atom->radius[g] + Rm;
+        if (dx * dx + dy * dy + dz * dz >= rb * rb) continue;
+      }
+      // the node's row (ghost nodes have no entry in the state: from the tag)
+      const int row = (m < nlocal) ? mem->row[m] : (int) (((long long) tag[m] - mem->first) / ncol);
+      const bool rows = row > 0 && row < nrow - 1, mid = 4 * row >= nrow && 4 * row < 3 * nrow;
+      if (!rows && !mid) continue;
+      const double rx = x[m][0] - mem->xc, ry = x[m][1] - mem->yc, rn = sqrt(rx * rx + ry * ry);
+      if (rn <= 0.0) continue;
       for (int s = 0; s < cv.nspheres(g); s++) {
         double cg[3];
         cv.centre(g, s, cg);
         const double d[3] = {cg[0] - cm[0], cg[1] - cm[1], cg[2] - cm[2]};
         const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (rsq >= radsum * radsum || rsq == 0.0) continue;
+        const DEMSPH::ContactCoeffs c = coeffs[type[g]][type[m]];
+        const double meff = rmass[g] * rmass[m] / (rmass[g] + rmass[m]);
         const double r = sqrt(rsq);
         const double n[3] = {d[0] / r, d[1] / r, d[2] / r};    // from the node to the grain
         const double delta = radsum - r;
@@ -274,6 +283,16 @@ void ComputeTriaxial::contacts()
 }
 
 /* ---------------------------------------------------------------------- */
+
+double ComputeTriaxial::compute_scalar()
+{
+  invoked_scalar = update->ntimestep;
+  if (mem->stamp != update->ntimestep)
+    error->all(FLERR, "Compute triaxial {}: the state of fix membrane {} is of step {}, not of the current "
+               "step {} (is the fix active?)", id, mem_id, mem->stamp, update->ntimestep);
+  scalar = (mem->height > 0.0) ? mem->volume / mem->height : 0.0;
+  return scalar;
+}
 
 void ComputeTriaxial::compute_vector()
 {

@@ -31,6 +31,7 @@ class ComputeTriaxial : public Compute {
   ~ComputeTriaxial() override;
   void init() override;
   void init_list(int, class NeighList *) override;
+  double compute_scalar() override;
   void compute_vector() override;
   int modify_param(int, char **) override;
 

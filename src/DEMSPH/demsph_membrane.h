@@ -121,6 +121,7 @@ namespace DEMSPH {
     std::vector<double> normal;   // 3 per local atom: unit outward normal
     std::vector<double> area;     // per local atom: tributary area |N| / 4
     std::vector<double> area_in;  // per local atom: inner-face area A (r - r_m) / r
+    std::vector<int> row;         // per local atom: grid row of the node
     double zbot = 0.0, ztop = 0.0;    // the end planes
     double volume = 0.0;        // specimen volume enclosed by the inner face and the end planes
     double height = 0.0;        // ztop - zbot

@@ -54,6 +54,7 @@ FixMembrane::FixMembrane(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
   zend[0] = zend[1] = vend[0] = vend[1] = 0.0;
   dt_limit = 0.0;
   periodic = 0;
+  nmax_state = -1;
 
   int have_grid = 0, have_axis = 0, have_ends = 0;
   int iarg = 3;
@@ -177,13 +178,6 @@ void *FixMembrane::extract(const char *str, int &dim)
   if (strcmp(str, DEMSPH::MembraneState::EXTRACT_KEY) == 0) return (void *) &st;
   if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
   return nullptr;
-}
-
-int FixMembrane::grid_index(long long t) const
-{
-  const long long k = t - st.first;
-  if (k < 0 || k >= (long long) st.nrow * st.ncol) return -1;
-  return (int) k;
 }
 
 double FixMembrane::current_pressure()
@@ -328,86 +322,165 @@ void FixMembrane::setup(int vflag)
    the shared state of this step (see the top of the file)
 ------------------------------------------------------------------------- */
 
+void FixMembrane::grow_state()
+{
+  // per-atom arrays of the state: only the entries of the local nodes are meaningful
+  if (atom->nmax <= nmax_state) return;
+  nmax_state = atom->nmax;
+  st.normal.resize(3 * (size_t) nmax_state);
+  st.area.resize(nmax_state);
+  st.area_in.resize(nmax_state);
+  st.row.resize(nmax_state);
+  nbr.resize(4 * (size_t) nmax_state);
+  fpart.resize(12 * (size_t) nmax_state);
+  spr.resize(12 * (size_t) nmax_state);
+}
+
 void FixMembrane::update_state()
 {
   const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal;
   double **x = atom->x;
+  double **v = atom->v;
   const int *mask = atom->mask;
   const tagint *tag = atom->tag;
-  st.normal.assign(3 * (size_t) nlocal, 0.0);
-  st.area.assign(nlocal, 0.0);
-  st.area_in.assign(nlocal, 0.0);
-  nbr.assign(4 * (size_t) nlocal, -1);
+  grow_state();
   const int n = 4 * nrow + 5;
-  std::vector<double> loc(n, 0.0);
-  sums.assign(n, 0.0);
+  if ((int) sums.size() != n) sums.resize(n);
+  std::vector<double> &lsum = locsums;
+  lsum.assign(n, 0.0);
+  const double p = current_pressure();
+  st.pressure = p;
 
+  // c in [-1, ncol]: wrapped without a division (divisions dominated the cost of this loop)
   auto node = [&](int i, int r, int c) {
-    const tagint t = (tagint) (st.first + (long long) r * ncol + ((c % ncol + ncol) % ncol));
+    const int cw = (c < 0) ? c + ncol : ((c >= ncol) ? c - ncol : c);
+    const tagint t = (tagint) (st.first + (long long) r * ncol + cw);
     int j = atom->map(t);
     if (j < 0)
       error->one(FLERR, "Fix membrane {}: grid neighbour {} of membrane atom {} is not on this rank or its "
                  "ghosts: increase comm_modify cutoff", id, t, tag[i]);
     return periodic ? domain->closest_image(i, j) : j;
   };
+  // spring i -> j: d = x_j - x_i and d / |d| into s[0..5]; returns |d| (0: no spring)
+  auto spring = [&](const double *xi, const double *xj, double *sp) {
+    const double d[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
+    const double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (L <= 0.0) {
+      for (int q = 0; q < 6; q++) sp[q] = 0.0;
+      return 0.0;
+    }
+    const double inv = 1.0 / L;
+    for (int q = 0; q < 3; q++) {
+      sp[q] = d[q];
+      sp[3 + q] = d[q] * inv;
+    }
+    return L;
+  };
 
   const double ref_bot[3] = {st.xc, st.yc, zend[0]}, ref_top[3] = {st.xc, st.yc, zend[1]};
   double vol = 0.0, alat = 0.0, atop = 0.0, arad = 0.0, arad_mid = 0.0;
+  double *ls = lsum.data();
+  // pass 1: neighbours, normal, areas, pressure and dashpot, the right and up springs
+  // (each spring once: pass 2 takes a node's left and down springs from its neighbours)
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const int k = grid_index(tag[i]);
-    const int r = k / ncol, c = k % ncol;
+    const int kk = grid_index(tag[i]);
+    const int r = kk / ncol, c = kk - r * ncol;
+    st.row[i] = r;
     int *nb = &nbr[4 * (size_t) i];
     nb[0] = node(i, r, c - 1);
     nb[1] = node(i, r, c + 1);
     nb[2] = (r > 0) ? node(i, r - 1, c) : i;
     nb[3] = (r < nrow - 1) ? node(i, r + 1, c) : i;
+    double *fp = &fpart[12 * (size_t) i];
+    double *sp = &spr[12 * (size_t) i];
+    fp[0] = fp[1] = fp[2] = 0.0;
+    double *e = &st.normal[3 * (size_t) i];
     double tt[3], N[3];
     const double nn = DEMSPH::membrane_normal(x[nb[0]], x[nb[1]], x[nb[2]], x[nb[3]], tt, N);
     const double rx = x[i][0] - st.xc, ry = x[i][1] - st.yc, rn = sqrt(rx * rx + ry * ry);
+    st.area[i] = st.area_in[i] = 0.0;
+    e[0] = e[1] = e[2] = 0.0;
     if (nn > 0.0) {
       const double area = DEMSPH::membrane_area(nn);
       const double inner = DEMSPH::membrane_inner_fraction(rn, st.rm);
-      double *e = &st.normal[3 * (size_t) i];
-      e[0] = N[0] / nn;
-      e[1] = N[1] / nn;
-      e[2] = N[2] / nn;
+      const double inv = 1.0 / nn;
+      e[0] = N[0] * inv;
+      e[1] = N[1] * inv;
+      e[2] = N[2] * inv;
       st.area[i] = area;
       st.area_in[i] = area * inner;
+      // the follower pressure on the inner-face area: p A_in n = p (inner / 4) N
+      const double pa = p * 0.25 * inner;
+      fp[0] -= pa * N[0];
+      fp[1] -= pa * N[1];
+      fp[2] -= pa * N[2];
       if (rn > 0.0) {
-        const double ar = area * inner * (e[0] * rx + e[1] * ry) / rn;
+        const double ar = 0.25 * inner * (N[0] * rx + N[1] * ry) / rn;
         if (r > 0 && r < nrow - 1) arad += ar;
         if (4 * r >= nrow && 4 * r < 3 * nrow) arad_mid += ar;
       }
     }
-    const int jr = nb[1];
-    loc[r] += sqrt((x[jr][0] - x[i][0]) * (x[jr][0] - x[i][0]) + (x[jr][1] - x[i][1]) * (x[jr][1] - x[i][1]) +
-                   (x[jr][2] - x[i][2]) * (x[jr][2] - x[i][2]));
-    loc[2 * nrow + r] += rn;
-    loc[3 * nrow + r] += x[i][2];
+    // relative dashpot on the velocity relative to the mean of the grid neighbours
+    if (cdamp > 0.0)
+      for (int d = 0; d < 3; d++) {
+        double vm = 0.0;
+        for (int q = 0; q < 4; q++) vm += 0.25 * v[nb[q]][d];
+        fp[d] -= cdamp * (v[i][d] - vm);
+      }
+    ls[r] += spring(x[i], x[nb[1]], sp);
+    ls[2 * nrow + r] += rn;
+    ls[3 * nrow + r] += x[i][2];
     if (r + 1 < nrow) {
       const int ju = nb[3], jd = node(i, r + 1, c + 1);
-      loc[nrow + r] += sqrt((x[ju][0] - x[i][0]) * (x[ju][0] - x[i][0]) + (x[ju][1] - x[i][1]) * (x[ju][1] - x[i][1]) +
-                            (x[ju][2] - x[i][2]) * (x[ju][2] - x[i][2]));
-      DEMSPH::membrane_cell(x[i], x[jr], x[jd], x[ju], vol, alat);
-    }
-    if (r == nrow - 1) atop += DEMSPH::membrane_top_fan(ref_top, x[i], x[jr], vol);
-    if (r == 0) DEMSPH::membrane_bottom_fan(ref_bot, x[i], x[jr], vol);
+      ls[nrow + r] += spring(x[i], x[ju], sp + 6);
+      DEMSPH::membrane_cell(x[i], x[nb[1]], x[jd], x[ju], vol, alat);
+    } else
+      for (int q = 6; q < 12; q++) sp[q] = 0.0;
+    if (r == nrow - 1) atop += DEMSPH::membrane_top_fan(ref_top, x[i], x[nb[1]], vol);
+    if (r == 0) DEMSPH::membrane_bottom_fan(ref_bot, x[i], x[nb[1]], vol);
   }
-  loc[4 * nrow] = vol;
-  loc[4 * nrow + 1] = alat;
-  loc[4 * nrow + 2] = atop;
-  loc[4 * nrow + 3] = arad;
-  loc[4 * nrow + 4] = arad_mid;
-  MPI_Allreduce(loc.data(), sums.data(), n, MPI_DOUBLE, MPI_SUM, world);
+  // pass 2: f0 = k sum d, uring = u_right + u_left, udown, uup (a local neighbour's right /
+  // up spring is this node's left / down one, negated; a ghost's is computed here)
+  const double k = kspring;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const int r = st.row[i];
+    const int *nb = &nbr[4 * (size_t) i];
+    double *fp = &fpart[12 * (size_t) i];
+    const double *sr = &spr[12 * (size_t) i];
+    double sl[6], sd[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    if (nb[0] < nlocal) {
+      for (int q = 0; q < 6; q++) sl[q] = -spr[12 * (size_t) nb[0] + q];
+    } else
+      spring(x[i], x[nb[0]], sl);
+    if (r > 0) {
+      if (nb[2] < nlocal) {
+        for (int q = 0; q < 6; q++) sd[q] = -spr[12 * (size_t) nb[2] + 6 + q];
+      } else
+        spring(x[i], x[nb[2]], sd);
+    }
+    for (int q = 0; q < 3; q++) {
+      fp[q] += k * (sl[q] + sr[q] + sd[q] + sr[6 + q]);
+      fp[3 + q] = sl[3 + q] + sr[3 + q];
+      fp[6 + q] = sd[3 + q];
+      fp[9 + q] = sr[9 + q];
+    }
+  }
+  ls[4 * nrow] = vol;
+  ls[4 * nrow + 1] = alat;
+  ls[4 * nrow + 2] = atop;
+  ls[4 * nrow + 3] = arad;
+  ls[4 * nrow + 4] = arad_mid;
+  MPI_Allreduce(ls, sums.data(), n, MPI_DOUBLE, MPI_SUM, world);
 
   st.ring.resize(nrow);
-  st.axial.assign(nrow, 0.0);
+  st.axial.resize(nrow);
   st.rrow.resize(nrow);
   st.zrow.resize(nrow);
   for (int r = 0; r < nrow; r++) {
     st.ring[r] = DEMSPH::membrane_ring_spacing(sums[r], ncol);
-    if (r + 1 < nrow) st.axial[r] = sums[nrow + r] / ncol;
+    st.axial[r] = (r + 1 < nrow) ? sums[nrow + r] / ncol : 0.0;
     st.rrow[r] = sums[2 * nrow + r] / ncol;
     st.zrow[r] = sums[3 * nrow + r] / ncol;
   }
@@ -422,55 +495,41 @@ void FixMembrane::update_state()
   st.stamp = update->ntimestep;
 }
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   F_i = sum_nbr k (|d| - l0) d / |d| - p A_in n - dashpot
+       = f0 - k l_ring uring - k l_down udown - k l_up uup     (f0, u from pre_force)
+------------------------------------------------------------------------- */
 
 void FixMembrane::post_force(int)
 {
   const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal;
-  double **x = atom->x;
-  double **v = atom->v;
   double **f = atom->f;
   const int *mask = atom->mask;
   const tagint *tag = atom->tag;
-  if (st.stamp != update->ntimestep || (int) nbr.size() < 4 * nlocal) update_state();
-  const double p = current_pressure();
-  st.pressure = p;
+  if (st.stamp != update->ntimestep || nmax_state < nlocal) update_state();
   // rest follow: the rows' current spacing; rest fixed: frozen at the first step after the
   // switch (or restored from a restart file)
   if (rest_follow || (int) ltrow.size() != nrow) ltrow = st.ring;
-  std::vector<double> lz(nrow, 0.0);
+  if ((int) lz.size() != nrow + 1) lz.assign(nrow + 1, 0.0);
   for (int r = 0; r + 1 < nrow; r++) lz[r] = DEMSPH::membrane_axial_rest(sums[nrow + r], ncol, axial_pre);
+  const double k = kspring;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const int row = grid_index(tag[i]) / ncol;
-    const int *nb = &nbr[4 * (size_t) i];
-    if (st.area[i] > 0.0) {
-      const double *e = &st.normal[3 * (size_t) i];
-      const double rx = x[i][0] - st.xc, ry = x[i][1] - st.yc;
-      const double inner = DEMSPH::membrane_inner_fraction(sqrt(rx * rx + ry * ry), st.rm);
-      const double area = st.area[i];
-      f[i][0] -= p * area * inner * e[0];
-      f[i][1] -= p * area * inner * e[1];
-      f[i][2] -= p * area * inner * e[2];
-    }
-    // relative dashpot on the velocity relative to the mean of the grid neighbours
-    if (cdamp > 0.0) {
-      double vm[3] = {0.0, 0.0, 0.0};
-      for (int q = 0; q < 4; q++)
-        for (int d = 0; d < 3; d++) vm[d] += 0.25 * v[nb[q]][d];
-      for (int d = 0; d < 3; d++) f[i][d] -= cdamp * (v[i][d] - vm[d]);
-    }
-    for (int q = 0; q < 4; q++) {
-      const int j = nb[q];
-      if (j == i) continue;
-      const double l0 = (q < 2) ? ltrow[row] : ((q == 2) ? lz[row - 1] : lz[row]);
-      DEMSPH::membrane_spring(x[i], x[j], kspring, l0, f[i]);
-    }
+    const int row = st.row[i];
+    const double *fp = &fpart[12 * (size_t) i];
+    const double kr = k * ltrow[row], kd = (row > 0) ? k * lz[row - 1] : 0.0, ku = k * lz[row];
     if (row == 0 || row == nrow - 1) {
+      // the end rows stay in their planes; clamped: also at their radius
+      if (!clamp_ends) {
+        f[i][0] += fp[0] - kr * fp[3] - kd * fp[6] - ku * fp[9];
+        f[i][1] += fp[1] - kr * fp[4] - kd * fp[7] - ku * fp[10];
+      } else
+        f[i][0] = f[i][1] = 0.0;
       f[i][2] = 0.0;
-      if (clamp_ends) f[i][0] = f[i][1] = 0.0;
+      continue;
     }
+    for (int d = 0; d < 3; d++) f[i][d] += fp[d] - kr * fp[3 + d] - kd * fp[6 + d] - ku * fp[9 + d];
   }
 }
 
@@ -519,6 +578,6 @@ void FixMembrane::restart(char *buf)
 
 double FixMembrane::memory_usage()
 {
-  return (double) (st.normal.size() + st.area.size() + st.area_in.size()) * sizeof(double) +
+  return (double) (st.normal.size() + st.area.size() + st.area_in.size() + fpart.size() + spr.size()) * sizeof(double) +
       (double) nbr.size() * sizeof(int);
 }

@@ -56,13 +56,25 @@ class FixMembrane : public Fix {
   const DEMSPH::WallState *wall_state[2];
   int wall_index[2];            // index of the wall in the fix (lo wall of the bottom, hi of the top)
   double zend[2], vend[2];      // end planes and their z velocities
+  std::vector<double> locsums, lz;
   std::vector<double> sums;     // the per-step sums of update_state (one MPI_Allreduce)
   std::vector<int> nbr;         // 4 grid neighbours (left, right, down, up) per local node
   double dt_limit;
   DEMSPH::DtLimits dtlimits;
   int periodic;
 
-  int grid_index(long long tag) const;
+  // per local node, from pre_force: the force without the ring/axial rest lengths (k sum d
+  // - p A_in n - dashpot) and the unit vectors of its springs: ring (left + right), down, up
+  std::vector<double> fpart;    // 12 per local atom: f0[3], uring[3], udown[3], uup[3]
+  std::vector<double> spr;      // 12 per local atom: right spring d[3], d/|d|[3]; up spring the same
+  int nmax_state;
+
+  int grid_index(long long t) const
+  {
+    const long long k = t - st.first;
+    return (k < 0 || k >= (long long) st.nrow * st.ncol) ? -1 : (int) k;
+  }
+  void grow_state();
   double current_pressure();
   void read_walls();
   void pin_end_rows();
