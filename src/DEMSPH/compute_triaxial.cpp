@@ -7,7 +7,9 @@
    radial component of the grain-membrane contact forces on the nodes of rows 1 .. nrow-2,
    re-evaluated here with the contact law (demsph_contact.h: normal spring and dashpot,
    the tangential force is zero for the frictionless membrane contact), over the projected
-   inner-face area of the same rows; independent of what other fixes add to f[].  The
+   inner-face area of the same rows; independent of what other fixes add to f[].  Only the
+   normal part of the law is evaluated (as linear_contact: kn delta - c_n v_n); the
+   tangential force of a frictionless contact is zero.  The
    contacts come from a skip list of the pair's neighbour list (grain-membrane pairs only),
    one MPI_Allreduce per step it is invoked.
 ------------------------------------------------------------------------- */
@@ -230,33 +232,37 @@ void ComputeTriaxial::contacts()
       if (!rows && !mid) continue;
       const double rx = x[m][0] - mem->xc, ry = x[m][1] - mem->yc, rn = sqrt(rx * rx + ry * ry);
       if (rn <= 0.0) continue;
+      const double erx = rx / rn, ery = ry / rn;    // the node's radial direction
       for (int s = 0; s < cv.nspheres(g); s++) {
         double cg[3];
         cv.centre(g, s, cg);
         const double d[3] = {cg[0] - cm[0], cg[1] - cm[1], cg[2] - cm[2]};
         const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (rsq >= radsum * radsum || rsq == 0.0) continue;
-        const DEMSPH::ContactCoeffs c = coeffs[type[g]][type[m]];
-        const double meff = rmass[g] * rmass[m] / (rmass[g] + rmass[m]);
+        const DEMSPH::ContactCoeffs &c = coeffs[type[g]][type[m]];
         const double r = sqrt(rsq);
-        const double n[3] = {d[0] / r, d[1] / r, d[2] / r};    // from the node to the grain
+        const double rinv = 1.0 / r;
+        const double n[3] = {d[0] * rinv, d[1] * rinv, d[2] * rinv};    // from the node to the grain
         const double delta = radsum - r;
-        const double li = Rg - 0.5 * delta;
-        const double cpt[3] = {cg[0] - li * n[0], cg[1] - li * n[1], cg[2] - li * n[2]};
-        const double rg[3] = {cpt[0] - x[g][0], cpt[1] - x[g][1], cpt[2] - x[g][2]};
-        const double rm[3] = {cpt[0] - x[m][0], cpt[1] - x[m][1], cpt[2] - x[m][2]};
-        const double *wg = omega[g], *wm = omega[m];
-        const double vrel[3] = {
-            v[g][0] + wg[1] * rg[2] - wg[2] * rg[1] - v[m][0] - (wm[1] * rm[2] - wm[2] * rm[1]),
-            v[g][1] + wg[2] * rg[0] - wg[0] * rg[2] - v[m][1] - (wm[2] * rm[0] - wm[0] * rm[2]),
-            v[g][2] + wg[0] * rg[1] - wg[1] * rg[0] - v[m][2] - (wm[0] * rm[1] - wm[1] * rm[0])};
-        double h[3] = {0.0, 0.0, 0.0};
-        DEMSPH::ContactResult res;
-        DEMSPH::ContactCoeffs cn = c;
-        cn.kt = cn.mu = cn.zt = 0.0;    // normal force only (frictionless membrane)
-        DEMSPH::linear_contact(n, delta, vrel, meff, dt, cn, h, 0, 0, res);
-        // force on the node: -res.f; its radial component
-        const double fr = -(res.f[0] * rx + res.f[1] * ry) / rn;
+        // the normal force of demsph_contact.h (linear_contact): F_n = kn delta - c_n v_n,
+        // c_n = 2 zeta_n sqrt(m_eff kn); v_n of the material points at the contact point
+        double fn = c.kn * delta;
+        if (c.zn > 0.0) {
+          const double meff = rmass[g] * rmass[m] / (rmass[g] + rmass[m]);
+          const double li = Rg - 0.5 * delta;
+          const double cpt[3] = {cg[0] - li * n[0], cg[1] - li * n[1], cg[2] - li * n[2]};
+          const double rg[3] = {cpt[0] - x[g][0], cpt[1] - x[g][1], cpt[2] - x[g][2]};
+          const double rm[3] = {cpt[0] - x[m][0], cpt[1] - x[m][1], cpt[2] - x[m][2]};
+          const double *wg = omega[g], *wm = omega[m];
+          const double vrel[3] = {
+              v[g][0] + wg[1] * rg[2] - wg[2] * rg[1] - v[m][0] - (wm[1] * rm[2] - wm[2] * rm[1]),
+              v[g][1] + wg[2] * rg[0] - wg[0] * rg[2] - v[m][1] - (wm[2] * rm[0] - wm[0] * rm[2]),
+              v[g][2] + wg[0] * rg[1] - wg[1] * rg[0] - v[m][2] - (wm[0] * rm[1] - wm[1] * rm[0])};
+          const double vn = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2];
+          fn -= 2.0 * c.zn * sqrt(meff * c.kn) * vn;
+        }
+        // force on the node: -fn n; its radial component
+        const double fr = -fn * (n[0] * erx + n[1] * ery);
         if (rows) loc[0] += fr;
         if (mid) loc[1] += fr;
       }

@@ -416,7 +416,7 @@ void FixMembrane::update_state()
       fp[1] -= pa * N[1];
       fp[2] -= pa * N[2];
       if (rn > 0.0) {
-        const double ar = 0.25 * inner * (N[0] * rx + N[1] * ry) / rn;
+        const double ar = 0.25 * inner * (N[0] * rx + N[1] * ry) * (1.0 / rn);
         if (r > 0 && r < nrow - 1) arad += ar;
         if (4 * r >= nrow && 4 * r < 3 * nrow) arad_mid += ar;
       }
