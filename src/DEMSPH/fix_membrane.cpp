@@ -377,9 +377,12 @@ void FixMembrane::update_state()
     return L;
   };
 
+  double *ls = lsum.data();
+  if (!periodic) {
+    update_state_grid(ls, p);
+  } else {
   const double ref_bot[3] = {st.xc, st.yc, zend[0]}, ref_top[3] = {st.xc, st.yc, zend[1]};
   double vol = 0.0, alat = 0.0, atop = 0.0, arad = 0.0, arad_mid = 0.0;
-  double *ls = lsum.data();
   // pass 1: neighbours, normal, areas, pressure and dashpot, the right and up springs
   // (each spring once: pass 2 takes a node's left and down springs from its neighbours)
   for (int i = 0; i < nlocal; i++) {
@@ -472,6 +475,7 @@ void FixMembrane::update_state()
   ls[4 * nrow + 2] = atop;
   ls[4 * nrow + 3] = arad;
   ls[4 * nrow + 4] = arad_mid;
+  }
   MPI_Allreduce(ls, sums.data(), n, MPI_DOUBLE, MPI_SUM, world);
 
   st.ring.resize(nrow);
@@ -493,6 +497,218 @@ void FixMembrane::update_state()
   st.ztop = zend[1];
   st.height = zend[1] - zend[0];
   st.stamp = update->ntimestep;
+}
+
+/* ----------------------------------------------------------------------
+   the same as the per-atom passes of update_state, in grid order (non-periodic box): the
+   positions of the local and ghost nodes gathered into arrays of the grid with padded
+   columns, per-node values computed by branch-free loops over the columns (the compiler
+   vectorises them; the per-atom loop was bound by the latency of its square roots and
+   divisions), then sums and per-atom outputs of the owned nodes
+------------------------------------------------------------------------- */
+
+void FixMembrane::update_state_grid(double *ls, double p)
+{
+  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int W = ncol + 2;    // padded row: column c at c + 1, columns -1 and ncol wrap
+  const int NG = nrow * W;
+  double **x = atom->x;
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  const bool damp = cdamp > 0.0;
+  const int nvec = damp ? 6 : 3;
+  if ((int) gpos.size() != nvec * NG) gpos.assign((size_t) nvec * NG, 0.0);
+  if ((int) gout.size() != 24 * NG) gout.assign((size_t) 24 * NG, 0.0);
+  gown.assign((size_t) nrow * ncol, -1);
+  double *gx = gpos.data(), *gy = gx + NG, *gz = gy + NG;
+  double *gvx = damp ? gz + NG : nullptr, *gvy = damp ? gvx + NG : nullptr, *gvz = damp ? gvy + NG : nullptr;
+  for (int i = 0; i < nall; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const int k = grid_index(tag[i]);
+    if (k < 0) continue;
+    const int r = k / ncol, c = k - r * ncol, g = r * W + c + 1;
+    gx[g] = x[i][0];
+    gy[g] = x[i][1];
+    gz[g] = x[i][2];
+    if (damp) {
+      gvx[g] = v[i][0];
+      gvy[g] = v[i][1];
+      gvz[g] = v[i][2];
+    }
+    if (i < nlocal) gown[k] = i;
+  }
+  for (int r = 0; r < nrow; r++) {
+    double *arr[6] = {gx, gy, gz, gvx, gvy, gvz};
+    for (int q = 0; q < nvec; q++) {
+      arr[q][r * W] = arr[q][r * W + ncol];
+      arr[q][r * W + ncol + 1] = arr[q][r * W + 1];
+    }
+  }
+  // per-node outputs (24 arrays of NG): 0-2 pressure + dashpot force, 3-5 right spring d,
+  // 6-8 right d/L, 9 right L, 10-12 up d, 13-15 up d/L, 16 up L, 17-19 unit normal,
+  // 20 area, 21 inner area, 22 radial projected inner area, 23 distance from the axis
+  double *o[24];
+  for (int q = 0; q < 24; q++) o[q] = gout.data() + (size_t) q * NG;
+  std::vector<double> &cellv = gcell;
+  if ((int) cellv.size() != 2 * NG) cellv.assign(2 * (size_t) NG, 0.0);
+  double *cvol = cellv.data(), *carea = cvol + NG;
+  const double xc = st.xc, yc = st.yc, rm = st.rm, cd = cdamp;
+  const double tiny = 1.0e-300;    // guards of the divisions (selects, no branches)
+  const double *__restrict X = gx, *__restrict Y = gy, *__restrict Z = gz;
+  double *__restrict f0x = o[0], *__restrict f0y = o[1], *__restrict f0z = o[2];
+  double *__restrict drx = o[3], *__restrict dry = o[4], *__restrict drz = o[5];
+  double *__restrict urx = o[6], *__restrict ury = o[7], *__restrict urz = o[8], *__restrict Lr = o[9];
+  double *__restrict ex = o[17], *__restrict ey = o[18], *__restrict ez = o[19];
+  double *__restrict ar = o[20], *__restrict ai = o[21], *__restrict arp = o[22], *__restrict rad = o[23];
+  for (int r = 0; r < nrow; r++) {
+    const int rd = (r > 0) ? r - 1 : r, ru = (r < nrow - 1) ? r + 1 : r;
+    const bool up = r + 1 < nrow;
+    const int b = r * W + 1, bd = rd * W + 1, bu = ru * W + 1;
+    // the arrays do not overlap: no run-time alias checks (too many for the vectoriser)
+#pragma GCC ivdep
+    for (int c = 0; c < ncol; c++) {
+      const int g = b + c;
+      const double px = X[g], py = Y[g], pz = Z[g];
+      const double tx = X[g + 1] - X[g - 1], ty = Y[g + 1] - Y[g - 1], tzz = Z[g + 1] - Z[g - 1];
+      const double zx = X[bu + c] - X[bd + c], zy = Y[bu + c] - Y[bd + c], zz = Z[bu + c] - Z[bd + c];
+      const double Nx = ty * zz - tzz * zy, Ny = tzz * zx - tx * zz, Nz = tx * zy - ty * zx;
+      const double nn = sqrt(Nx * Nx + Ny * Ny + Nz * Nz);
+      const double rx = px - xc, ry = py - yc, rn = sqrt(rx * rx + ry * ry);
+      // rn + tiny == rn for any rn > 1e-284: a guard without a comparison (vectorisable)
+      const double irn = 1.0 / (rn + tiny);
+      const double dr = rn - rm;
+      const double inner = 0.5 * (dr + fabs(dr)) * irn;    // (r - r_m) / r, 0 inside r_m
+      const double inv = 1.0 / (nn + tiny);
+      const double pa = p * 0.25 * inner;
+      ex[g] = Nx * inv;
+      ey[g] = Ny * inv;
+      ez[g] = Nz * inv;
+      ar[g] = 0.25 * nn;
+      ai[g] = 0.25 * nn * inner;
+      arp[g] = 0.25 * inner * (Nx * rx + Ny * ry) * irn;
+      rad[g] = rn;
+      f0x[g] = -pa * Nx;
+      f0y[g] = -pa * Ny;
+      f0z[g] = -pa * Nz;
+      // right spring
+      const double dx = X[g + 1] - px, dy = Y[g + 1] - py, dz = Z[g + 1] - pz;
+      const double L = sqrt(dx * dx + dy * dy + dz * dz);
+      const double li = 1.0 / (L + tiny);
+      drx[g] = dx;
+      dry[g] = dy;
+      drz[g] = dz;
+      urx[g] = dx * li;
+      ury[g] = dy * li;
+      urz[g] = dz * li;
+      Lr[g] = L;
+    }
+    if (damp)
+#pragma GCC ivdep
+      for (int c = 0; c < ncol; c++) {
+        const int g = b + c;
+        const double vmx = 0.25 * gvx[g - 1] + 0.25 * gvx[g + 1] + 0.25 * gvx[bd + c] + 0.25 * gvx[bu + c];
+        const double vmy = 0.25 * gvy[g - 1] + 0.25 * gvy[g + 1] + 0.25 * gvy[bd + c] + 0.25 * gvy[bu + c];
+        const double vmz = 0.25 * gvz[g - 1] + 0.25 * gvz[g + 1] + 0.25 * gvz[bd + c] + 0.25 * gvz[bu + c];
+        o[0][g] -= cd * (gvx[g] - vmx);
+        o[1][g] -= cd * (gvy[g] - vmy);
+        o[2][g] -= cd * (gvz[g] - vmz);
+      }
+    if (up) {
+      double *__restrict dux = o[10], *__restrict duy = o[11], *__restrict duz = o[12];
+      double *__restrict uux = o[13], *__restrict uuy = o[14], *__restrict uuz = o[15], *__restrict Lu = o[16];
+#pragma GCC ivdep
+      for (int c = 0; c < ncol; c++) {
+        const int g = b + c, gu = bu + c;
+        const double dx = X[gu] - X[g], dy = Y[gu] - Y[g], dz = Z[gu] - Z[g];
+        const double L = sqrt(dx * dx + dy * dy + dz * dz);
+        const double li = 1.0 / (L + tiny);
+        dux[g] = dx;
+        duy[g] = dy;
+        duz[g] = dz;
+        uux[g] = dx * li;
+        uuy[g] = dy * li;
+        uuz[g] = dz * li;
+        Lu[g] = L;
+      }
+      // the cell p, right, upper right, up: triangles (p, pr, pd) and (p, pd, pu), the
+      // arithmetic of demsph_membrane.h (membrane_cell) written out for the vectoriser
+      double *__restrict CV = cvol, *__restrict CA = carea;
+#pragma GCC ivdep
+      for (int c = 0; c < ncol; c++) {
+        const int g = b + c, gu = bu + c;
+        const double ax = X[g], ay = Y[g], az = Z[g];
+        const double bx = X[g + 1], by = Y[g + 1], bz = Z[g + 1];      // right
+        const double cx = X[gu + 1], cy = Y[gu + 1], cz = Z[gu + 1];   // upper right
+        const double qx = X[gu], qy = Y[gu], qz = Z[gu];               // up
+        double vol = 0.0, area = 0.0;
+        {
+          const double ux = bx - ax, uy = by - ay, uz = bz - az, wx = cx - ax, wy = cy - ay, wz = cz - az;
+          const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+          area += 0.5 * sqrt(nx * nx + ny * ny + nz * nz);
+          vol += (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6.0;
+        }
+        {
+          const double ux = cx - ax, uy = cy - ay, uz = cz - az, wx = qx - ax, wy = qy - ay, wz = qz - az;
+          const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+          area += 0.5 * sqrt(nx * nx + ny * ny + nz * nz);
+          vol += (ax * (cy * qz - cz * qy) + ay * (cz * qx - cx * qz) + az * (cx * qy - cy * qx)) / 6.0;
+        }
+        CV[g] = vol;
+        CA[g] = area;
+      }
+    }
+  }
+  // sums and per-atom outputs of the owned nodes
+  const double ref_bot[3] = {st.xc, st.yc, zend[0]}, ref_top[3] = {st.xc, st.yc, zend[1]};
+  double vol = 0.0, alat = 0.0, atop = 0.0, arad = 0.0, arad_mid = 0.0;
+  const double k = kspring;
+  for (int r = 0; r < nrow; r++) {
+    const bool rows = r > 0 && r < nrow - 1, mid = 4 * r >= nrow && 4 * r < 3 * nrow;
+    for (int c = 0; c < ncol; c++) {
+      const int i = gown[r * ncol + c];
+      if (i < 0) continue;
+      const int g = r * W + c + 1, gl = g - 1, gd = g - W;
+      ls[r] += o[9][g];
+      ls[2 * nrow + r] += o[23][g];
+      ls[3 * nrow + r] += gz[g];
+      if (rows) arad += o[22][g];
+      if (mid) arad_mid += o[22][g];
+      if (r + 1 < nrow) {
+        ls[nrow + r] += o[16][g];
+        vol += cvol[g];
+        alat += carea[g];
+      }
+      const double p3[3] = {gx[g], gy[g], gz[g]}, pr3[3] = {gx[g + 1], gy[g + 1], gz[g + 1]};
+      if (r == nrow - 1) atop += DEMSPH::membrane_top_fan(ref_top, p3, pr3, vol);
+      if (r == 0) DEMSPH::membrane_bottom_fan(ref_bot, p3, pr3, vol);
+      // the per-atom state
+      st.row[i] = r;
+      st.normal[3 * (size_t) i] = o[17][g];
+      st.normal[3 * (size_t) i + 1] = o[18][g];
+      st.normal[3 * (size_t) i + 2] = o[19][g];
+      st.area[i] = o[20][g];
+      st.area_in[i] = o[21][g];
+      // f0 = pressure + dashpot + k sum d; uring, udown, uup (left = -right of the left
+      // neighbour, down = -up of the lower one)
+      double *fp = &fpart[12 * (size_t) i];
+      const int gl2 = (c == 0) ? r * W + ncol : gl;    // the left neighbour's own slot
+      for (int q = 0; q < 3; q++) {
+        const double dl = -o[3 + q][gl2], ul = -o[6 + q][gl2];
+        const double dd = (r > 0) ? -o[10 + q][gd] : 0.0, ud = (r > 0) ? -o[13 + q][gd] : 0.0;
+        const double du = (r + 1 < nrow) ? o[10 + q][g] : 0.0, uu = (r + 1 < nrow) ? o[13 + q][g] : 0.0;
+        fp[q] = o[q][g] + k * (dl + o[3 + q][g] + dd + du);
+        fp[3 + q] = ul + o[6 + q][g];
+        fp[6 + q] = ud;
+        fp[9 + q] = uu;
+      }
+    }
+  }
+  ls[4 * nrow] = vol;
+  ls[4 * nrow + 1] = alat;
+  ls[4 * nrow + 2] = atop;
+  ls[4 * nrow + 3] = arad;
+  ls[4 * nrow + 4] = arad_mid;
 }
 
 /* ----------------------------------------------------------------------

@@ -79,6 +79,9 @@ class FixMembrane : public Fix {
   void read_walls();
   void pin_end_rows();
   void update_state();
+  void update_state_grid(double *ls, double p);
+  std::vector<double> gpos, gout, gcell;    // grid-order work arrays (update_state_grid)
+  std::vector<int> gown;                   // local index of each owned node, -1 otherwise
 };
 
 }    // namespace LAMMPS_NS
