@@ -184,21 +184,27 @@ def scene(tmp_path, body, grains=(), nprocs=1):
     return run_lmp(SCENE + body, tmp_path, nprocs)
 
 
-def test_volume_of_the_undeformed_membrane_is_the_polygonal_prism(tmp_path):
-    log = scene(tmp_path, FIXMB.format(p=50e3) + CTX + "run 0\n")
+@pytest.mark.parametrize("boundary", ["f f f", "p p f"])
+def test_volume_of_the_undeformed_membrane_is_the_polygonal_prism(tmp_path, boundary):
+    """Also in a box periodic in x and y (the per-atom path with closest_image)."""
+    write_scene(tmp_path / "scene.data")
+    log = run_lmp(SCENE.replace("boundary f f f", f"boundary {boundary}") + FIXMB.format(p=50e3) + CTX
+                  + "run 0\n", tmp_path)
     r = rows(log, "c_tx[1]")[-1]
     assert r["c_tx[1]"] == pytest.approx(polygon_cylinder(RC, NCOL, H, 0.5 * DM), rel=1e-12)
     assert r["c_tx[2]"] == pytest.approx(H, rel=1e-14)
     assert r["c_tx[13]"] == 50e3
 
 
-def test_pressure_on_an_empty_membrane(tmp_path):
+@pytest.mark.parametrize("boundary", ["f f f", "p p f"])
+def test_pressure_on_an_empty_membrane(tmp_path, boundary):
     """Without grains: every interior node gets -P A (RC - r_m)/RC along the outward radius
     (A = RC sin(2 pi/n) dz, as fix membrane/wall), end rows half of it and nothing axially;
     the membrane then deflates (V falls) under P and stays put without pressure."""
     body = (FIXMB.format(p=50e3) + "fix im memb nve/clump\ntimestep 2e-6\n" + CTX + "thermo 100\nrun 0\n"
             "write_dump memb custom f.dump id x y z fx fy fz modify sort id format float %.17g\nrun 300\n")
-    log = scene(tmp_path, body)
+    write_scene(tmp_path / "scene.data")
+    log = run_lmp(SCENE.replace("boundary f f f", f"boundary {boundary}") + body, tmp_path)
     d = read_dump(tmp_path / "f.dump")
     r = np.hypot(d["x"], d["y"])
     fr = (d["fx"] * d["x"] + d["fy"] * d["y"]) / r
