@@ -523,11 +523,16 @@ void FixMembrane::update_state_grid(double *ls, double p)
   gown.assign((size_t) nrow * ncol, -1);
   double *gx = gpos.data(), *gy = gx + NG, *gz = gy + NG;
   double *gvx = damp ? gz + NG : nullptr, *gvy = damp ? gvx + NG : nullptr, *gvz = damp ? gvy + NG : nullptr;
+  // slot of grid node k in the padded arrays (a table: no division per atom)
+  if ((int) gslot.size() != nrow * ncol) {
+    gslot.resize((size_t) nrow * ncol);
+    for (int k = 0; k < nrow * ncol; k++) gslot[k] = (k / ncol) * W + (k % ncol) + 1;
+  }
   for (int i = 0; i < nall; i++) {
     if (!(mask[i] & groupbit)) continue;
     const int k = grid_index(tag[i]);
     if (k < 0) continue;
-    const int r = k / ncol, c = k - r * ncol, g = r * W + c + 1;
+    const int g = gslot[k];
     gx[g] = x[i][0];
     gy[g] = x[i][1];
     gz[g] = x[i][2];

@@ -82,6 +82,7 @@ class FixMembrane : public Fix {
   void update_state_grid(double *ls, double p);
   std::vector<double> gpos, gout, gcell;    // grid-order work arrays (update_state_grid)
   std::vector<int> gown;                   // local index of each owned node, -1 otherwise
+  std::vector<int> gslot;                  // slot of each grid node in the padded arrays
 };
 
 }    // namespace LAMMPS_NS
