@@ -270,6 +270,33 @@ def test_velocity_motion_moves_planes_and_cylinder_outward_at_v():
         L.close()
 
 
+def test_fix_modify_motion_switches_from_the_current_position():
+    """fix_modify ID motion: fixed for 200 steps, velocity -0.02 for 500, fixed again: the hi
+    wall ends at 0.019 - 0.02 x 500 dt; a servo without an area is refused."""
+    L = new_lammps()
+    try:
+        scene(L)
+        L.command("create_atoms 1 single 0 0 0.01")
+        L.command(f"set_clump all diameter {D} single density {RHO}")
+        L.command(f"fix p all wall/clump kn {KN} kt 0 mu 0 zplane 0.001 0.019")
+        L.command("fix nve all nve/clump")
+        L.command("timestep 1e-6")
+        L.command("thermo_style custom step f_p[12] f_p[13]")
+        L.command("run 200")
+        L.command("fix_modify p motion velocity -0.02")
+        L.command("run 500")
+        hi, vhi = thermo_of(L, ["f_p[12]", "f_p[13]"])
+        assert hi == pytest.approx(0.019 - 0.02 * 500e-6, rel=1e-12) and vhi == pytest.approx(-0.02)
+        L.command("fix_modify p motion fixed")
+        L.command("run 100")
+        hi2, vhi2 = thermo_of(L, ["f_p[12]", "f_p[13]"])
+        assert hi2 == pytest.approx(hi, rel=1e-15) and vhi2 == 0.0
+        with pytest.raises(Exception, match="motion servo needs the area"):
+            L.command("fix_modify p motion servo 1e3 0.5 0.01")
+    finally:
+        L.close()
+
+
 def test_moving_wall_pushes_with_relative_velocity():
     """A frictionless wall approaching a resting sphere at speed V is the elastic impact in
     the wall's frame: the sphere leaves at 2 V."""

@@ -230,6 +230,26 @@ void *FixWallClump::extract(const char *str, int &dim)
 }
 
 /* ----------------------------------------------------------------------
+   fix_modify ID motion fixed | velocity V | servo P ALPHA VMAX: a new motion from the
+   walls' current positions (e.g. servo in consolidation, then velocity in shearing); a
+   servo switched on starts from rest at the next run
+------------------------------------------------------------------------- */
+
+int FixWallClump::modify_param(int narg, char **arg)
+{
+  if (strcmp(arg[0], "motion") != 0) return 0;
+  int iarg = 0;
+  parse_motion(narg, arg, iarg);
+  if (motion == MOTION_SERVO && area <= 0.0 && !area_var &&
+      !(wallstyle == DEMSPH::WALL_ZCYLINDER && height > 0.0))
+    error->all(FLERR, "Fix wall/clump motion servo needs the area of the stress: area A (or, for "
+               "zcylinder, height H for the lateral area 2 pi R H)");
+  servo_started = 0;
+  publish_geometry();
+  return iarg;
+}
+
+/* ----------------------------------------------------------------------
    motion fixed | motion velocity V | motion servo P ALPHA VMAX
 ------------------------------------------------------------------------- */
 

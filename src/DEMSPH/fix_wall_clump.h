@@ -29,6 +29,7 @@ class FixWallClump : public Fix {
   void post_constructor() override;
   int setmask() override;
   void init() override;
+  int modify_param(int, char **) override;
   void setup(int) override;
   void post_integrate() override;
   void post_force(int) override;
