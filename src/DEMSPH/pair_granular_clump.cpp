@@ -388,38 +388,10 @@ void PairGranularClump::coeff(int narg, char **arg)
   utils::bounds(FLERR, arg[0], 1, ntypes, ilo, ihi, error);
   utils::bounds(FLERR, arg[1], 1, ntypes, jlo, jhi, error);
 
-  ContactCoeffs c = {-1.0, -1.0, -1.0, 0.0, 0.0};
-  int iarg = 2;
-  while (iarg < narg) {
-    const char *kw = arg[iarg];
-    if (strcmp(kw, "kn") != 0 && strcmp(kw, "kt") != 0 && strcmp(kw, "mu") != 0 &&
-        strcmp(kw, "dampn") != 0 && strcmp(kw, "dampt") != 0)
-      error->all(FLERR, "Unknown pair_coeff granular/clump keyword {}", kw);
-    if (iarg + 2 > narg)
-      error->all(FLERR, "pair_coeff granular/clump keyword {} needs a value", kw);
-    const double val = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-    if (strcmp(arg[iarg], "kn") == 0) {
-      if (val <= 0.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for kn: must be > 0", arg[iarg + 1]);
-      c.kn = val;
-    } else if (strcmp(arg[iarg], "kt") == 0) {
-      if (val < 0.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for kt: must be >= 0", arg[iarg + 1]);
-      c.kt = val;
-    } else if (strcmp(arg[iarg], "mu") == 0) {
-      if (val < 0.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for mu: must be >= 0", arg[iarg + 1]);
-      c.mu = val;
-    } else if (strcmp(arg[iarg], "dampn") == 0) {
-      if (val < 0.0 || val >= 1.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for dampn: must be in [0,1)", arg[iarg + 1]);
-      c.zn = val;
-    } else if (strcmp(arg[iarg], "dampt") == 0) {
-      if (val < 0.0 || val >= 1.0) error->all(FLERR, "Illegal pair_coeff granular/clump value {} for dampt: must be in [0,1)", arg[iarg + 1]);
-      c.zt = val;
-    } else
-      error->all(FLERR, "Unknown pair_coeff granular/clump keyword {}", arg[iarg]);
-    iarg += 2;
-  }
-  if (c.kn < 0.0) error->all(FLERR, "pair_coeff granular/clump: missing kn");
-  if (c.kt < 0.0) error->all(FLERR, "pair_coeff granular/clump: missing kt");
-  if (c.mu < 0.0) error->all(FLERR, "pair_coeff granular/clump: missing mu");
+  // the one parser of the contact coefficients (shared with fix wall/clump)
+  ContactCoeffs c;
+  const int used = DEMSPH::parse_contact_coeffs(lmp, narg, arg, 2, "pair_coeff granular/clump", c);
+  if (2 + used < narg) error->all(FLERR, "Unknown pair_coeff granular/clump keyword {}", arg[2 + used]);
 
   int count = 0;
   for (int i = ilo; i <= ihi; i++)
