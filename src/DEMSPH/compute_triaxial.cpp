@@ -170,9 +170,10 @@ void ComputeTriaxial::init()
   for (int a = 1; a <= nt; a++) {
     if (!all[nt + 1 + a]) continue;
     for (int b = 1; b <= nt; b++)
-      if (all[b] && coeffs[a][b].mu > 0.0 && comm->me == 0)
-        error->warning(FLERR, "Compute triaxial: grain-membrane friction {} (types {} {}): the radial stress "
-                       "uses the normal contact forces only", coeffs[a][b].mu, b, a);
+      if (all[b] && coeffs[a][b].mu > 0.0 && coeffs[a][b].kt > 0.0)
+        error->all(FLERR, "Compute triaxial: grain-membrane friction {} (types {} {}): the radial stress "
+                   "is measured from the normal contact forces, exact only for a frictionless "
+                   "membrane: set mu 0 (or kt 0) for these type pairs", coeffs[a][b].mu, b, a);
   }
   auto *req = neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
   req->set_skip(iskip, ijskip);

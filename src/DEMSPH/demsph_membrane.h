@@ -40,6 +40,26 @@ namespace DEMSPH {
   }
 
   // the tributary area |N| / 4 of a node
+  // orthonormal frame of a grid node from its left, right, lower and upper neighbours:
+  // e[0] the outward normal (membrane_normal), e[1] along the ring, e[2] = e[0] x e[1];
+  // false for a degenerate node
+  inline bool membrane_frame(const double *xl, const double *xr, const double *xd,
+                             const double *xu, double e[3][3])
+  {
+    double tt[3], n[3];
+    const double nn = membrane_normal(xl, xr, xd, xu, tt, n);
+    const double lt = std::sqrt(tt[0] * tt[0] + tt[1] * tt[1] + tt[2] * tt[2]);
+    if (nn <= 0.0 || lt <= 0.0) return false;
+    for (int d = 0; d < 3; d++) {
+      e[0][d] = n[d] / nn;
+      e[1][d] = tt[d] / lt;    // n is normal to tt: e_t is a unit vector normal to e_n
+    }
+    e[2][0] = e[0][1] * e[1][2] - e[0][2] * e[1][1];
+    e[2][1] = e[0][2] * e[1][0] - e[0][0] * e[1][2];
+    e[2][2] = e[0][0] * e[1][1] - e[0][1] * e[1][0];
+    return true;
+  }
+
   inline double membrane_area(double nlen) { return 0.25 * nlen; }
 
   // the inner-face fraction (r - r_m) / r of a node at distance r from the axis

@@ -39,24 +39,6 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
-// the frame of a grid node from its left, right, lower and upper neighbours
-static bool node_frame(const double *xl, const double *xr, const double *xd, const double *xu,
-                       double e[3][3])
-{
-  double tt[3], n[3];
-  const double nn = DEMSPH::membrane_normal(xl, xr, xd, xu, tt, n);
-  const double lt = sqrt(tt[0] * tt[0] + tt[1] * tt[1] + tt[2] * tt[2]);
-  if (nn <= 0.0 || lt <= 0.0) return false;
-  for (int d = 0; d < 3; d++) {
-    e[0][d] = n[d] / nn;
-    e[1][d] = tt[d] / lt;    // n is normal to tt: e_t is a unit vector normal to e_n
-  }
-  e[2][0] = e[0][1] * e[1][2] - e[0][2] * e[1][1];
-  e[2][1] = e[0][2] * e[1][0] - e[0][0] * e[1][2];
-  e[2][2] = e[0][0] * e[1][1] - e[0][1] * e[1][0];
-  return true;
-}
-
 /* ---------------------------------------------------------------------- */
 
 FixMembraneBoundary::FixMembraneBoundary(LAMMPS *lmp, int narg, char **arg) :
@@ -265,7 +247,7 @@ void FixMembraneBoundary::attach()
       }
     const int r = best / ncol, c = best % ncol;
     double e[3][3];
-    if (!node_frame(node(r, c - 1), node(r, c + 1), node(r > 0 ? r - 1 : r, c),
+    if (!DEMSPH::membrane_frame(node(r, c - 1), node(r, c + 1), node(r > 0 ? r - 1 : r, c),
                     node(r < nrow - 1 ? r + 1 : r, c), e)) {
       nfail++;
       continue;
@@ -334,7 +316,7 @@ void FixMembraneBoundary::place()
       if (periodic) j[q] = domain->closest_image(i, j[q]);
     }
     double e[3][3];
-    if (!node_frame(x[j[1]], x[j[2]], x[j[3]], x[j[4]], e))
+    if (!DEMSPH::membrane_frame(x[j[1]], x[j[2]], x[j[3]], x[j[4]], e))
       error->one(FLERR, "Fix membrane/boundary: degenerate membrane node {}", t);
     for (int d = 0; d < 3; d++) {
       x[i][d] = x[j[0]][d] + anchor[i][1] * e[0][d] + anchor[i][2] * e[1][d] + anchor[i][3] * e[2][d];
