@@ -228,7 +228,7 @@ void ComputeTriaxial::contacts()
         if (dx * dx + dy * dy + dz * dz >= rb * rb) continue;
       }
       // the node's row (ghost nodes have no entry in the state: from the tag)
-      const int row = (m < nlocal) ? mem->row[m] : (int) (((long long) tag[m] - mem->first) / ncol);
+      const int row = mem->row_of(tag[m]);
       const bool rows = row > 0 && row < nrow - 1, mid = 4 * row >= nrow && 4 * row < 3 * nrow;
       if (!rows && !mid) continue;
       const double rx = x[m][0] - mem->xc, ry = x[m][1] - mem->yc, rn = sqrt(rx * rx + ry * ry);

@@ -125,9 +125,8 @@ namespace DEMSPH {
   }
 
   /* the membrane state owned by fix membrane, read by other styles through
-     extract(MembraneState::EXTRACT_KEY) (never written by them).  Per-node data of the
-     nodes owned by this rank, indexed by the local atom index (size nlocal; zero for
-     atoms that are not membrane nodes). */
+     extract(MembraneState::EXTRACT_KEY) (never written by them).  Per-node data in grid
+     order (slot()), for the nodes owned by this rank. */
   struct MembraneState {
     int nrow = 0, ncol = 0;
     long long first = 0;       // tag of node (0, 0)
@@ -138,10 +137,18 @@ namespace DEMSPH {
     std::vector<double> axial;    // mean distance of rows r and r + 1
     std::vector<double> rrow;     // mean distance of the row's nodes from the axis
     std::vector<double> zrow;     // mean z of each row
-    std::vector<double> normal;   // 3 per local atom: unit outward normal
-    std::vector<double> area;     // per local atom: tributary area |N| / 4
-    std::vector<double> area_in;  // per local atom: inner-face area A (r - r_m) / r
-    std::vector<int> row;         // per local atom: grid row of the node
+    // per node, in grid order: slot(tag) = row width + col + 1; valid for the nodes this
+    // rank owns (of the step of stamp)
+    int width = 0;              // ncol + 2
+    const double *normal[3] = {nullptr, nullptr, nullptr};    // unit outward normal
+    const double *area = nullptr;     // tributary area |N| / 4
+    const double *area_in = nullptr;  // inner-face area A (r - r_m) / r
+    int row_of(long long tag) const { return (int) ((tag - first) / ncol); }
+    int slot(long long tag) const
+    {
+      const long long k = tag - first;
+      return (int) (k / ncol) * width + (int) (k % ncol) + 1;
+    }
     double zbot = 0.0, ztop = 0.0;    // the end planes
     double volume = 0.0;        // specimen volume enclosed by the inner face and the end planes
     double height = 0.0;        // ztop - zbot

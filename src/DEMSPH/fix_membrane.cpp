@@ -53,8 +53,12 @@ FixMembrane::FixMembrane(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
   wall_index[0] = wall_index[1] = -1;
   zend[0] = zend[1] = vend[0] = vend[1] = 0.0;
   dt_limit = 0.0;
-  periodic = 0;
-  nmax_state = -1;
+  W = NG = 0;
+  gather_count = 0;
+  rlo = 0;
+  rhi = -1;
+  ends_valid = ends_nlocal = 0;
+  ends_stamp = -1;
 
   int have_grid = 0, have_axis = 0, have_ends = 0;
   int iarg = 3;
@@ -200,7 +204,8 @@ void FixMembrane::init()
     if (!input->variable->equalstyle(pvar_index))
       error->all(FLERR, "Fix membrane {}: variable {} is not equal-style", id, pvar);
   }
-  periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  if (domain->zperiodic)
+    error->all(FLERR, "Fix membrane {} needs a box that is not periodic in z (the axis of the membrane)", id);
 
   // the end planes: the lo wall of the bottom fix, the hi wall of the top fix (zplane
   // walls of fix wall/clump defined before this fix: their post_integrate moves them first)
@@ -279,15 +284,21 @@ void FixMembrane::pin_end_rows()
 {
   double **x = atom->x;
   double **v = atom->v;
+  auto pin = [&](int i, int e) {
+    x[i][2] = zend[e];
+    v[i][2] = vend[e];
+    if (clamp_ends) v[i][0] = v[i][1] = 0.0;
+  };
+  // the end nodes of the last gather (their local indices hold until the next exchange,
+  // which comes after post_integrate); at set-up, or if the atoms changed, from the tags
+  if (ends_valid && ends_nlocal == atom->nlocal && ends_stamp == update->ntimestep - 1) {
+    for (size_t q = 0; q < end_i.size(); q++) pin(end_i[q], end_e[q]);
+    return;
+  }
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     const int row = grid_index(atom->tag[i]) / st.ncol;
-    if (row == 0 || row == st.nrow - 1) {
-      const int e = row ? 1 : 0;
-      x[i][2] = zend[e];
-      v[i][2] = vend[e];
-      if (clamp_ends) v[i][0] = v[i][1] = 0.0;
-    }
+    if (row == 0 || row == st.nrow - 1) pin(i, row ? 1 : 0);
   }
 }
 
@@ -299,6 +310,7 @@ void FixMembrane::post_integrate()
 
 void FixMembrane::setup_pre_force(int)
 {
+  ends_valid = 0;
   read_walls();
   pin_end_rows();
   comm->forward_comm();    // the pinned end rows on the ghosts too (setup only)
@@ -306,6 +318,12 @@ void FixMembrane::setup_pre_force(int)
   if (st.top_area <= 0.0)
     error->all(FLERR, "Fix membrane {}: grid columns must run counterclockwise about the axis ({} {}): "
                "the top row encloses a signed area {}", id, st.xc, st.yc, st.top_area);
+  double rmax = 0.0;
+  for (int r = 0; r < st.nrow; r++) rmax = MAX(rmax, st.rrow[r]);
+  if ((domain->xperiodic && 2.0 * rmax >= 0.5 * domain->xprd) ||
+      (domain->yperiodic && 2.0 * rmax >= 0.5 * domain->yprd))
+    error->all(FLERR, "Fix membrane {}: the membrane (radius {}) must fit in a quarter of a periodic box "
+               "length ({} x {})", id, rmax, domain->xprd, domain->yprd);
 }
 
 void FixMembrane::pre_force(int)
@@ -322,161 +340,19 @@ void FixMembrane::setup(int vflag)
    the shared state of this step (see the top of the file)
 ------------------------------------------------------------------------- */
 
-void FixMembrane::grow_state()
-{
-  // per-atom arrays of the state: only the entries of the local nodes are meaningful
-  if (atom->nmax <= nmax_state) return;
-  nmax_state = atom->nmax;
-  st.normal.resize(3 * (size_t) nmax_state);
-  st.area.resize(nmax_state);
-  st.area_in.resize(nmax_state);
-  st.row.resize(nmax_state);
-  nbr.resize(4 * (size_t) nmax_state);
-  fpart.resize(12 * (size_t) nmax_state);
-  spr.resize(12 * (size_t) nmax_state);
-}
-
 void FixMembrane::update_state()
 {
-  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal;
-  double **x = atom->x;
-  double **v = atom->v;
-  const int *mask = atom->mask;
-  const tagint *tag = atom->tag;
-  grow_state();
+  const int nrow = st.nrow, ncol = st.ncol;
   const int n = 4 * nrow + 5;
   if ((int) sums.size() != n) sums.resize(n);
-  std::vector<double> &lsum = locsums;
-  lsum.assign(n, 0.0);
+  locsums.assign(n, 0.0);
   const double p = current_pressure();
   st.pressure = p;
 
-  // c in [-1, ncol]: wrapped without a division (divisions dominated the cost of this loop)
-  auto node = [&](int i, int r, int c) {
-    const int cw = (c < 0) ? c + ncol : ((c >= ncol) ? c - ncol : c);
-    const tagint t = (tagint) (st.first + (long long) r * ncol + cw);
-    int j = atom->map(t);
-    if (j < 0)
-      error->one(FLERR, "Fix membrane {}: grid neighbour {} of membrane atom {} is not on this rank or its "
-                 "ghosts: increase comm_modify cutoff", id, t, tag[i]);
-    return periodic ? domain->closest_image(i, j) : j;
-  };
-  // spring i -> j: d = x_j - x_i and d / |d| into s[0..5]; returns |d| (0: no spring)
-  auto spring = [&](const double *xi, const double *xj, double *sp) {
-    const double d[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
-    const double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (L <= 0.0) {
-      for (int q = 0; q < 6; q++) sp[q] = 0.0;
-      return 0.0;
-    }
-    const double inv = 1.0 / L;
-    for (int q = 0; q < 3; q++) {
-      sp[q] = d[q];
-      sp[3 + q] = d[q] * inv;
-    }
-    return L;
-  };
-
-  double *ls = lsum.data();
-  if (!periodic) {
-    update_state_grid(ls, p);
-  } else {
-  const double ref_bot[3] = {st.xc, st.yc, zend[0]}, ref_top[3] = {st.xc, st.yc, zend[1]};
-  double vol = 0.0, alat = 0.0, atop = 0.0, arad = 0.0, arad_mid = 0.0;
-  // pass 1: neighbours, normal, areas, pressure and dashpot, the right and up springs
-  // (each spring once: pass 2 takes a node's left and down springs from its neighbours)
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const int kk = grid_index(tag[i]);
-    const int r = kk / ncol, c = kk - r * ncol;
-    st.row[i] = r;
-    int *nb = &nbr[4 * (size_t) i];
-    nb[0] = node(i, r, c - 1);
-    nb[1] = node(i, r, c + 1);
-    nb[2] = (r > 0) ? node(i, r - 1, c) : i;
-    nb[3] = (r < nrow - 1) ? node(i, r + 1, c) : i;
-    double *fp = &fpart[12 * (size_t) i];
-    double *sp = &spr[12 * (size_t) i];
-    fp[0] = fp[1] = fp[2] = 0.0;
-    double *e = &st.normal[3 * (size_t) i];
-    double tt[3], N[3];
-    const double nn = DEMSPH::membrane_normal(x[nb[0]], x[nb[1]], x[nb[2]], x[nb[3]], tt, N);
-    const double rx = x[i][0] - st.xc, ry = x[i][1] - st.yc, rn = sqrt(rx * rx + ry * ry);
-    st.area[i] = st.area_in[i] = 0.0;
-    e[0] = e[1] = e[2] = 0.0;
-    if (nn > 0.0) {
-      const double area = DEMSPH::membrane_area(nn);
-      const double inner = DEMSPH::membrane_inner_fraction(rn, st.rm);
-      const double inv = 1.0 / nn;
-      e[0] = N[0] * inv;
-      e[1] = N[1] * inv;
-      e[2] = N[2] * inv;
-      st.area[i] = area;
-      st.area_in[i] = area * inner;
-      // the follower pressure on the inner-face area: p A_in n = p (inner / 4) N
-      const double pa = p * 0.25 * inner;
-      fp[0] -= pa * N[0];
-      fp[1] -= pa * N[1];
-      fp[2] -= pa * N[2];
-      if (rn > 0.0) {
-        const double ar = 0.25 * inner * (N[0] * rx + N[1] * ry) * (1.0 / rn);
-        if (r > 0 && r < nrow - 1) arad += ar;
-        if (4 * r >= nrow && 4 * r < 3 * nrow) arad_mid += ar;
-      }
-    }
-    // relative dashpot on the velocity relative to the mean of the grid neighbours
-    if (cdamp > 0.0)
-      for (int d = 0; d < 3; d++) {
-        double vm = 0.0;
-        for (int q = 0; q < 4; q++) vm += 0.25 * v[nb[q]][d];
-        fp[d] -= cdamp * (v[i][d] - vm);
-      }
-    ls[r] += spring(x[i], x[nb[1]], sp);
-    ls[2 * nrow + r] += rn;
-    ls[3 * nrow + r] += x[i][2];
-    if (r + 1 < nrow) {
-      const int ju = nb[3], jd = node(i, r + 1, c + 1);
-      ls[nrow + r] += spring(x[i], x[ju], sp + 6);
-      DEMSPH::membrane_cell(x[i], x[nb[1]], x[jd], x[ju], vol, alat);
-    } else
-      for (int q = 6; q < 12; q++) sp[q] = 0.0;
-    if (r == nrow - 1) atop += DEMSPH::membrane_top_fan(ref_top, x[i], x[nb[1]], vol);
-    if (r == 0) DEMSPH::membrane_bottom_fan(ref_bot, x[i], x[nb[1]], vol);
-  }
-  // pass 2: f0 = k sum d, uring = u_right + u_left, udown, uup (a local neighbour's right /
-  // up spring is this node's left / down one, negated; a ghost's is computed here)
-  const double k = kspring;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const int r = st.row[i];
-    const int *nb = &nbr[4 * (size_t) i];
-    double *fp = &fpart[12 * (size_t) i];
-    const double *sr = &spr[12 * (size_t) i];
-    double sl[6], sd[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    if (nb[0] < nlocal) {
-      for (int q = 0; q < 6; q++) sl[q] = -spr[12 * (size_t) nb[0] + q];
-    } else
-      spring(x[i], x[nb[0]], sl);
-    if (r > 0) {
-      if (nb[2] < nlocal) {
-        for (int q = 0; q < 6; q++) sd[q] = -spr[12 * (size_t) nb[2] + 6 + q];
-      } else
-        spring(x[i], x[nb[2]], sd);
-    }
-    for (int q = 0; q < 3; q++) {
-      fp[q] += k * (sl[q] + sr[q] + sd[q] + sr[6 + q]);
-      fp[3 + q] = sl[3 + q] + sr[3 + q];
-      fp[6 + q] = sd[3 + q];
-      fp[9 + q] = sr[9 + q];
-    }
-  }
-  ls[4 * nrow] = vol;
-  ls[4 * nrow + 1] = alat;
-  ls[4 * nrow + 2] = atop;
-  ls[4 * nrow + 3] = arad;
-  ls[4 * nrow + 4] = arad_mid;
-  }
-  MPI_Allreduce(ls, sums.data(), n, MPI_DOUBLE, MPI_SUM, world);
+  gather();
+  grid_pass(p);
+  local_sums(locsums.data());
+  MPI_Allreduce(locsums.data(), sums.data(), n, MPI_DOUBLE, MPI_SUM, world);
 
   st.ring.resize(nrow);
   st.axial.resize(nrow);
@@ -497,131 +373,225 @@ void FixMembrane::update_state()
   st.ztop = zend[1];
   st.height = zend[1] - zend[0];
   st.stamp = update->ntimestep;
+
+  // the rest lengths of the step: rest follow: the rows' current spacing; rest fixed: frozen
+  // at the first step after the switch (or restored from a restart file)
+  if (rest_follow || (int) ltrow.size() != nrow) ltrow = st.ring;
+  if ((int) lz.size() != nrow + 1) lz.assign(nrow + 1, 0.0);
+  for (int r = 0; r + 1 < nrow; r++) lz[r] = DEMSPH::membrane_axial_rest(sums[nrow + r], ncol, axial_pre);
+  grid_forces();
 }
 
 /* ----------------------------------------------------------------------
-   the same as the per-atom passes of update_state, in grid order (non-periodic box): the
-   positions of the local and ghost nodes gathered into arrays of the grid with padded
-   columns, per-node values computed by branch-free loops over the columns (the compiler
-   vectorises them; the per-atom loop was bound by the latency of its square roots and
-   divisions), then sums and per-atom outputs of the owned nodes
+   the positions (and velocities) of the local and ghost nodes into the grid arrays, by tag
+   (slot g = row W + col + 1, W = ncol + 2; the padding columns 0 and ncol + 1 repeat
+   columns ncol - 1 and 0).  In a box periodic in x or y a node's position is taken as the
+   image nearest the axis (the membrane fits in half the box: checked at set-up), so no
+   Domain::closest_image per neighbour.  Records the owned nodes and the rows they are in.
 ------------------------------------------------------------------------- */
 
-void FixMembrane::update_state_grid(double *ls, double p)
+void FixMembrane::grow_grid()
 {
-  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  const int W = ncol + 2;    // padded row: column c at c + 1, columns -1 and ncol wrap
-  const int NG = nrow * W;
-  double **x = atom->x;
-  double **v = atom->v;
-  const int *mask = atom->mask;
-  const tagint *tag = atom->tag;
-  const bool damp = cdamp > 0.0;
-  const int nvec = damp ? 6 : 3;
-  if ((int) gpos.size() != nvec * NG) gpos.assign((size_t) nvec * NG, 0.0);
-  if ((int) gout.size() != 24 * NG) gout.assign((size_t) 24 * NG, 0.0);
-  gown.assign((size_t) nrow * ncol, -1);
-  double *gx = gpos.data(), *gy = gx + NG, *gz = gy + NG;
-  double *gvx = damp ? gz + NG : nullptr, *gvy = damp ? gvx + NG : nullptr, *gvz = damp ? gvy + NG : nullptr;
-  // slot of grid node k in the padded arrays (a table: no division per atom)
+  const int nrow = st.nrow, ncol = st.ncol;
+  W = ncol + 2;
+  NG = nrow * W;
+  st.width = W;
+  if ((int) gbuf.size() != NQ * NG) {
+    gbuf.assign((size_t) NQ * NG, 0.0);
+    gstamp.assign(NG, -1);
+    gather_count = 0;
+  }
+  for (int q = 0; q < NQ; q++) G[q] = gbuf.data() + (size_t) q * NG;
   if ((int) gslot.size() != nrow * ncol) {
     gslot.resize((size_t) nrow * ncol);
     for (int k = 0; k < nrow * ncol; k++) gslot[k] = (k / ncol) * W + (k % ncol) + 1;
   }
+  rowown.assign(nrow, 0);
+  st.normal[0] = G[NX];
+  st.normal[1] = G[NY];
+  st.normal[2] = G[NZ];
+  st.area = G[AR];
+  st.area_in = G[AI];
+}
+
+void FixMembrane::gather()
+{
+  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  double **x = atom->x;
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  grow_grid();
+  const int stamp = ++gather_count;
+  const bool damp = cdamp > 0.0;
+  const bool px = domain->xperiodic, py = domain->yperiodic;
+  const double lx = domain->xprd, ly = domain->yprd;
+  double *gx = G[PX], *gy = G[PY], *gz = G[PZ], *gvx = G[VX], *gvy = G[VY], *gvz = G[VZ];
+  int *gs = gstamp.data();
+  end_i.clear();
+  end_e.clear();
   for (int i = 0; i < nall; i++) {
     if (!(mask[i] & groupbit)) continue;
     const int k = grid_index(tag[i]);
     if (k < 0) continue;
     const int g = gslot[k];
-    gx[g] = x[i][0];
-    gy[g] = x[i][1];
+    double xi = x[i][0], yi = x[i][1];
+    if (px) {
+      const double d = xi - st.xc;
+      if (d > 0.5 * lx) xi -= lx;
+      else if (d < -0.5 * lx) xi += lx;
+    }
+    if (py) {
+      const double d = yi - st.yc;
+      if (d > 0.5 * ly) yi -= ly;
+      else if (d < -0.5 * ly) yi += ly;
+    }
+    gx[g] = xi;
+    gy[g] = yi;
     gz[g] = x[i][2];
     if (damp) {
       gvx[g] = v[i][0];
       gvy[g] = v[i][1];
       gvz[g] = v[i][2];
     }
-    if (i < nlocal) gown[k] = i;
-  }
-  for (int r = 0; r < nrow; r++) {
-    double *arr[6] = {gx, gy, gz, gvx, gvy, gvz};
-    for (int q = 0; q < nvec; q++) {
-      arr[q][r * W] = arr[q][r * W + ncol];
-      arr[q][r * W + ncol + 1] = arr[q][r * W + 1];
+    gs[g] = stamp;
+    if (i < nlocal) {
+      const int r = g / W;
+      rowown[r] = 1;
+      if (r == 0 || r == nrow - 1) {
+        end_i.push_back(i);
+        end_e.push_back(r ? 1 : 0);
+      }
     }
   }
-  // per-node outputs (24 arrays of NG): 0-2 pressure + dashpot force, 3-5 right spring d,
-  // 6-8 right d/L, 9 right L, 10-12 up d, 13-15 up d/L, 16 up L, 17-19 unit normal,
-  // 20 area, 21 inner area, 22 radial projected inner area, 23 distance from the axis
-  double *o[24];
-  for (int q = 0; q < 24; q++) o[q] = gout.data() + (size_t) q * NG;
-  std::vector<double> &cellv = gcell;
-  if ((int) cellv.size() != 2 * NG) cellv.assign(2 * (size_t) NG, 0.0);
-  double *cvol = cellv.data(), *carea = cvol + NG;
+  // the owned nodes in grid order, and the rows to process
+  rlo = nrow;
+  rhi = -1;
+  for (int r = 0; r < nrow; r++)
+    if (rowown[r]) {
+      rlo = MIN(rlo, r);
+      rhi = r;
+    }
+  own_i.clear();
+  own_g.clear();
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    own_i.push_back(i);
+    own_g.push_back(gslot[grid_index(tag[i])]);
+  }
+  // padding columns of the rows read by the passes (rlo - 1 .. rhi + 1)
+  const int nvec = damp ? 6 : 3;
+  const int qs[6] = {PX, PY, PZ, VX, VY, VZ};
+  for (int r = MAX(0, rlo - 1); r <= MIN(nrow - 1, rhi + 1); r++) {
+    for (int q = 0; q < nvec; q++) {
+      double *a = G[qs[q]];
+      a[r * W] = a[r * W + ncol];
+      a[r * W + ncol + 1] = a[r * W + 1];
+    }
+    gs[r * W] = gs[r * W + ncol];
+    gs[r * W + ncol + 1] = gs[r * W + 1];
+  }
+  // every owned node needs its grid neighbours (left, right, down, up, upper right) here
+  for (size_t q = 0; q < own_g.size(); q++) {
+    const int g = own_g[q], r = g / W;
+    bool ok = gs[g - 1] == stamp && gs[g + 1] == stamp;
+    if (r > 0) ok = ok && gs[g - W] == stamp;
+    if (r + 1 < nrow) ok = ok && gs[g + W] == stamp && gs[g + W + 1] == stamp;
+    if (!ok)
+      error->one(FLERR, "Fix membrane {}: a grid neighbour of membrane atom {} is not on this rank or its "
+                 "ghosts: increase comm_modify cutoff", id, tag[own_i[q]]);
+  }
+  ends_valid = 1;
+  ends_nlocal = nlocal;
+  ends_stamp = update->ntimestep;
+}
+
+/* ----------------------------------------------------------------------
+   per-node values in grid order, by branch-free loops over the columns of the rows this
+   rank owns nodes in (the compiler vectorises them; a per-atom loop was bound by the
+   latency of its square roots and divisions): normal, areas, pressure, dashpot, the right
+   spring, the up spring (also of the row below the first: it is that row's down spring),
+   the cell volumes and areas
+------------------------------------------------------------------------- */
+
+void FixMembrane::grid_pass(double p)
+{
+  const int nrow = st.nrow, ncol = st.ncol;
+  if (rhi < rlo) return;
+  const bool damp = cdamp > 0.0;
   const double xc = st.xc, yc = st.yc, rm = st.rm, cd = cdamp;
   const double tiny = 1.0e-300;    // guards of the divisions (selects, no branches)
-  const double *__restrict X = gx, *__restrict Y = gy, *__restrict Z = gz;
-  double *__restrict f0x = o[0], *__restrict f0y = o[1], *__restrict f0z = o[2];
-  double *__restrict drx = o[3], *__restrict dry = o[4], *__restrict drz = o[5];
-  double *__restrict urx = o[6], *__restrict ury = o[7], *__restrict urz = o[8], *__restrict Lr = o[9];
-  double *__restrict ex = o[17], *__restrict ey = o[18], *__restrict ez = o[19];
-  double *__restrict ar = o[20], *__restrict ai = o[21], *__restrict arp = o[22], *__restrict rad = o[23];
-  for (int r = 0; r < nrow; r++) {
+  const double *__restrict X = G[PX], *__restrict Y = G[PY], *__restrict Z = G[PZ];
+  const double *__restrict gvx = G[VX], *__restrict gvy = G[VY], *__restrict gvz = G[VZ];
+  double *__restrict f0x = G[F0X], *__restrict f0y = G[F0Y], *__restrict f0z = G[F0Z];
+  double *__restrict drx = G[DRX], *__restrict dry = G[DRY], *__restrict drz = G[DRZ];
+  double *__restrict urx = G[URX], *__restrict ury = G[URY], *__restrict urz = G[URZ], *__restrict Lr = G[LR];
+  double *__restrict dux = G[DUX], *__restrict duy = G[DUY], *__restrict duz = G[DUZ];
+  double *__restrict uux = G[UUX], *__restrict uuy = G[UUY], *__restrict uuz = G[UUZ], *__restrict Lu = G[LU];
+  double *__restrict ex = G[NX], *__restrict ey = G[NY], *__restrict ez = G[NZ];
+  double *__restrict ar = G[AR], *__restrict ai = G[AI], *__restrict arp = G[ARP], *__restrict rad = G[RAD];
+  double *__restrict cvol = G[CV], *__restrict carea = G[CA];
+  for (int r = MAX(0, rlo - 1); r <= rhi; r++) {
     const int rd = (r > 0) ? r - 1 : r, ru = (r < nrow - 1) ? r + 1 : r;
-    const bool up = r + 1 < nrow;
+    const bool up = r + 1 < nrow, own = r >= rlo;
     const int b = r * W + 1, bd = rd * W + 1, bu = ru * W + 1;
-    // the arrays do not overlap: no run-time alias checks (too many for the vectoriser)
-#pragma GCC ivdep
-    for (int c = 0; c < ncol; c++) {
-      const int g = b + c;
-      const double px = X[g], py = Y[g], pz = Z[g];
-      const double tx = X[g + 1] - X[g - 1], ty = Y[g + 1] - Y[g - 1], tzz = Z[g + 1] - Z[g - 1];
-      const double zx = X[bu + c] - X[bd + c], zy = Y[bu + c] - Y[bd + c], zz = Z[bu + c] - Z[bd + c];
-      const double Nx = ty * zz - tzz * zy, Ny = tzz * zx - tx * zz, Nz = tx * zy - ty * zx;
-      const double nn = sqrt(Nx * Nx + Ny * Ny + Nz * Nz);
-      const double rx = px - xc, ry = py - yc, rn = sqrt(rx * rx + ry * ry);
-      // rn + tiny == rn for any rn > 1e-284: a guard without a comparison (vectorisable)
-      const double irn = 1.0 / (rn + tiny);
-      const double dr = rn - rm;
-      const double inner = 0.5 * (dr + fabs(dr)) * irn;    // (r - r_m) / r, 0 inside r_m
-      const double inv = 1.0 / (nn + tiny);
-      const double pa = p * 0.25 * inner;
-      ex[g] = Nx * inv;
-      ey[g] = Ny * inv;
-      ez[g] = Nz * inv;
-      ar[g] = 0.25 * nn;
-      ai[g] = 0.25 * nn * inner;
-      arp[g] = 0.25 * inner * (Nx * rx + Ny * ry) * irn;
-      rad[g] = rn;
-      f0x[g] = -pa * Nx;
-      f0y[g] = -pa * Ny;
-      f0z[g] = -pa * Nz;
-      // right spring
-      const double dx = X[g + 1] - px, dy = Y[g + 1] - py, dz = Z[g + 1] - pz;
-      const double L = sqrt(dx * dx + dy * dy + dz * dz);
-      const double li = 1.0 / (L + tiny);
-      drx[g] = dx;
-      dry[g] = dy;
-      drz[g] = dz;
-      urx[g] = dx * li;
-      ury[g] = dy * li;
-      urz[g] = dz * li;
-      Lr[g] = L;
-    }
-    if (damp)
+    if (own) {
+      // the arrays do not overlap: no run-time alias checks (too many for the vectoriser)
 #pragma GCC ivdep
       for (int c = 0; c < ncol; c++) {
         const int g = b + c;
-        const double vmx = 0.25 * gvx[g - 1] + 0.25 * gvx[g + 1] + 0.25 * gvx[bd + c] + 0.25 * gvx[bu + c];
-        const double vmy = 0.25 * gvy[g - 1] + 0.25 * gvy[g + 1] + 0.25 * gvy[bd + c] + 0.25 * gvy[bu + c];
-        const double vmz = 0.25 * gvz[g - 1] + 0.25 * gvz[g + 1] + 0.25 * gvz[bd + c] + 0.25 * gvz[bu + c];
-        o[0][g] -= cd * (gvx[g] - vmx);
-        o[1][g] -= cd * (gvy[g] - vmy);
-        o[2][g] -= cd * (gvz[g] - vmz);
+        const double px = X[g], py = Y[g], pz = Z[g];
+        const double tx = X[g + 1] - X[g - 1], ty = Y[g + 1] - Y[g - 1], tzz = Z[g + 1] - Z[g - 1];
+        const double zx = X[bu + c] - X[bd + c], zy = Y[bu + c] - Y[bd + c], zz = Z[bu + c] - Z[bd + c];
+        const double Nx = ty * zz - tzz * zy, Ny = tzz * zx - tx * zz, Nz = tx * zy - ty * zx;
+        const double nn = sqrt(Nx * Nx + Ny * Ny + Nz * Nz);
+        const double rx = px - xc, ry = py - yc, rn = sqrt(rx * rx + ry * ry);
+        // rn + tiny == rn for any rn > 1e-284: a guard without a comparison (vectorisable)
+        const double irn = 1.0 / (rn + tiny);
+        const double dr = rn - rm;
+        const double inner = 0.5 * (dr + fabs(dr)) * irn;    // (r - r_m) / r, 0 inside r_m
+        const double inv = 1.0 / (nn + tiny);
+        const double pa = p * 0.25 * inner;
+        ex[g] = Nx * inv;
+        ey[g] = Ny * inv;
+        ez[g] = Nz * inv;
+        ar[g] = 0.25 * nn;
+        ai[g] = 0.25 * nn * inner;
+        arp[g] = 0.25 * inner * (Nx * rx + Ny * ry) * irn;
+        rad[g] = rn;
+        f0x[g] = -pa * Nx;
+        f0y[g] = -pa * Ny;
+        f0z[g] = -pa * Nz;
+        // right spring
+        const double dx = X[g + 1] - px, dy = Y[g + 1] - py, dz = Z[g + 1] - pz;
+        const double L = sqrt(dx * dx + dy * dy + dz * dz);
+        const double li = 1.0 / (L + tiny);
+        drx[g] = dx;
+        dry[g] = dy;
+        drz[g] = dz;
+        urx[g] = dx * li;
+        ury[g] = dy * li;
+        urz[g] = dz * li;
+        Lr[g] = L;
       }
+      // the left neighbour of column 0 is column ncol - 1: its right spring in the padding
+      {
+        double *a[7] = {drx, dry, drz, urx, ury, urz, Lr};
+        for (int q = 0; q < 7; q++) a[q][r * W] = a[q][r * W + ncol];
+      }
+      if (damp)
+#pragma GCC ivdep
+        for (int c = 0; c < ncol; c++) {
+          const int g = b + c;
+          const double vmx = 0.25 * gvx[g - 1] + 0.25 * gvx[g + 1] + 0.25 * gvx[bd + c] + 0.25 * gvx[bu + c];
+          const double vmy = 0.25 * gvy[g - 1] + 0.25 * gvy[g + 1] + 0.25 * gvy[bd + c] + 0.25 * gvy[bu + c];
+          const double vmz = 0.25 * gvz[g - 1] + 0.25 * gvz[g + 1] + 0.25 * gvz[bd + c] + 0.25 * gvz[bu + c];
+          f0x[g] -= cd * (gvx[g] - vmx);
+          f0y[g] -= cd * (gvy[g] - vmy);
+          f0z[g] -= cd * (gvz[g] - vmz);
+        }
+    }
     if (up) {
-      double *__restrict dux = o[10], *__restrict duy = o[11], *__restrict duz = o[12];
-      double *__restrict uux = o[13], *__restrict uuy = o[14], *__restrict uuz = o[15], *__restrict Lu = o[16];
 #pragma GCC ivdep
       for (int c = 0; c < ncol; c++) {
         const int g = b + c, gu = bu + c;
@@ -636,9 +606,10 @@ void FixMembrane::update_state_grid(double *ls, double p)
         uuz[g] = dz * li;
         Lu[g] = L;
       }
+    }
+    if (up && own) {
       // the cell p, right, upper right, up: triangles (p, pr, pd) and (p, pd, pu), the
       // arithmetic of demsph_membrane.h (membrane_cell) written out for the vectoriser
-      double *__restrict CV = cvol, *__restrict CA = carea;
 #pragma GCC ivdep
       for (int c = 0; c < ncol; c++) {
         const int g = b + c, gu = bu + c;
@@ -659,54 +630,47 @@ void FixMembrane::update_state_grid(double *ls, double p)
           area += 0.5 * sqrt(nx * nx + ny * ny + nz * nz);
           vol += (ax * (cy * qz - cz * qy) + ay * (cz * qx - cx * qz) + az * (cx * qy - cy * qx)) / 6.0;
         }
-        CV[g] = vol;
-        CA[g] = area;
+        cvol[g] = vol;
+        carea[g] = area;
       }
     }
   }
-  // sums and per-atom outputs of the owned nodes
+}
+
+/* ----------------------------------------------------------------------
+   the sums of the owned nodes (in grid order): per row the ring spacing, the axial
+   distance, the radius and z; the volume, lateral area, top cross-section and the
+   projected inner areas of the radial stress
+------------------------------------------------------------------------- */
+
+void FixMembrane::local_sums(double *ls)
+{
+  const int nrow = st.nrow;
   const double ref_bot[3] = {st.xc, st.yc, zend[0]}, ref_top[3] = {st.xc, st.yc, zend[1]};
   double vol = 0.0, alat = 0.0, atop = 0.0, arad = 0.0, arad_mid = 0.0;
-  const double k = kspring;
-  for (int r = 0; r < nrow; r++) {
+  const double *gx = G[PX], *gy = G[PY], *gz = G[PZ];
+  // own_g is in local order: visit the owned nodes in grid order (the order of the sums
+  // does not depend on how the atoms are sorted)
+  if ((int) gown.size() != NG) gown.assign(NG, 0);
+  for (int g : own_g) gown[g] = 1;
+  for (int r = rlo; r <= rhi; r++) {
     const bool rows = r > 0 && r < nrow - 1, mid = 4 * r >= nrow && 4 * r < 3 * nrow;
-    for (int c = 0; c < ncol; c++) {
-      const int i = gown[r * ncol + c];
-      if (i < 0) continue;
-      const int g = r * W + c + 1, gl = g - 1, gd = g - W;
-      ls[r] += o[9][g];
-      ls[2 * nrow + r] += o[23][g];
+    for (int g = r * W + 1; g <= r * W + st.ncol; g++) {
+      if (!gown[g]) continue;
+      gown[g] = 0;
+      ls[r] += G[LR][g];
+      ls[2 * nrow + r] += G[RAD][g];
       ls[3 * nrow + r] += gz[g];
-      if (rows) arad += o[22][g];
-      if (mid) arad_mid += o[22][g];
+      if (rows) arad += G[ARP][g];
+      if (mid) arad_mid += G[ARP][g];
       if (r + 1 < nrow) {
-        ls[nrow + r] += o[16][g];
-        vol += cvol[g];
-        alat += carea[g];
+        ls[nrow + r] += G[LU][g];
+        vol += G[CV][g];
+        alat += G[CA][g];
       }
       const double p3[3] = {gx[g], gy[g], gz[g]}, pr3[3] = {gx[g + 1], gy[g + 1], gz[g + 1]};
       if (r == nrow - 1) atop += DEMSPH::membrane_top_fan(ref_top, p3, pr3, vol);
       if (r == 0) DEMSPH::membrane_bottom_fan(ref_bot, p3, pr3, vol);
-      // the per-atom state
-      st.row[i] = r;
-      st.normal[3 * (size_t) i] = o[17][g];
-      st.normal[3 * (size_t) i + 1] = o[18][g];
-      st.normal[3 * (size_t) i + 2] = o[19][g];
-      st.area[i] = o[20][g];
-      st.area_in[i] = o[21][g];
-      // f0 = pressure + dashpot + k sum d; uring, udown, uup (left = -right of the left
-      // neighbour, down = -up of the lower one)
-      double *fp = &fpart[12 * (size_t) i];
-      const int gl2 = (c == 0) ? r * W + ncol : gl;    // the left neighbour's own slot
-      for (int q = 0; q < 3; q++) {
-        const double dl = -o[3 + q][gl2], ul = -o[6 + q][gl2];
-        const double dd = (r > 0) ? -o[10 + q][gd] : 0.0, ud = (r > 0) ? -o[13 + q][gd] : 0.0;
-        const double du = (r + 1 < nrow) ? o[10 + q][g] : 0.0, uu = (r + 1 < nrow) ? o[13 + q][g] : 0.0;
-        fp[q] = o[q][g] + k * (dl + o[3 + q][g] + dd + du);
-        fp[3 + q] = ul + o[6 + q][g];
-        fp[6 + q] = ud;
-        fp[9 + q] = uu;
-      }
     }
   }
   ls[4 * nrow] = vol;
@@ -717,40 +681,67 @@ void FixMembrane::update_state_grid(double *ls, double p)
 }
 
 /* ----------------------------------------------------------------------
-   F_i = sum_nbr k (|d| - l0) d / |d| - p A_in n - dashpot
-       = f0 - k l_ring uring - k l_down udown - k l_up uup     (f0, u from pre_force)
+   F = -p A_in n - dashpot + sum_nbr k (|d| - l0) d / |d|
+     = f0 + k (d_l + d_r + d_d + d_u) - k l_ring (u_l + u_r) - k l_down u_d - k l_up u_u
+   per slot of the owned rows (d_l = -d_r of the left neighbour, d_d = -d_u of the lower)
+------------------------------------------------------------------------- */
+
+void FixMembrane::grid_forces()
+{
+  const int nrow = st.nrow, ncol = st.ncol;
+  const double k = kspring;
+  const double *__restrict f0x = G[F0X], *__restrict f0y = G[F0Y], *__restrict f0z = G[F0Z];
+  const double *__restrict drx = G[DRX], *__restrict dry = G[DRY], *__restrict drz = G[DRZ];
+  const double *__restrict urx = G[URX], *__restrict ury = G[URY], *__restrict urz = G[URZ];
+  const double *__restrict dux = G[DUX], *__restrict duy = G[DUY], *__restrict duz = G[DUZ];
+  const double *__restrict uux = G[UUX], *__restrict uuy = G[UUY], *__restrict uuz = G[UUZ];
+  double *__restrict Fx = G[FX], *__restrict Fy = G[FY], *__restrict Fz = G[FZ];
+  for (int r = rlo; r <= rhi; r++) {
+    const int b = r * W + 1;
+    const double kr = k * ltrow[r], kd = (r > 0) ? k * lz[r - 1] : 0.0, ku = k * lz[r];
+    const double sd = (r > 0) ? 1.0 : 0.0, su = (r + 1 < nrow) ? 1.0 : 0.0;
+    const int od = (r > 0) ? W : 0;    // offset of the lower neighbour (row 0: itself, masked)
+#pragma GCC ivdep
+    for (int c = 0; c < ncol; c++) {
+      const int g = b + c, gl = g - 1, gd = g - od;
+      const double dlx = -drx[gl], dly = -dry[gl], dlz = -drz[gl];
+      const double ulx = -urx[gl], uly = -ury[gl], ulz = -urz[gl];
+      const double ddx = sd * -dux[gd], ddy = sd * -duy[gd], ddz = sd * -duz[gd];
+      const double udx = sd * -uux[gd], udy = sd * -uuy[gd], udz = sd * -uuz[gd];
+      const double dux_ = su * dux[g], duy_ = su * duy[g], duz_ = su * duz[g];
+      const double uux_ = su * uux[g], uuy_ = su * uuy[g], uuz_ = su * uuz[g];
+      Fx[g] = f0x[g] + k * (dlx + drx[g] + ddx + dux_) - kr * (ulx + urx[g]) - kd * udx - ku * uux_;
+      Fy[g] = f0y[g] + k * (dly + dry[g] + ddy + duy_) - kr * (uly + ury[g]) - kd * udy - ku * uuy_;
+      Fz[g] = f0z[g] + k * (dlz + drz[g] + ddz + duz_) - kr * (ulz + urz[g]) - kd * udz - ku * uuz_;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   adds the forces of pre_force to the owned nodes; end rows: F_z = 0 (clamped: F = 0)
 ------------------------------------------------------------------------- */
 
 void FixMembrane::post_force(int)
 {
-  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal;
+  const int nrow = st.nrow;
   double **f = atom->f;
-  const int *mask = atom->mask;
-  const tagint *tag = atom->tag;
-  if (st.stamp != update->ntimestep || nmax_state < nlocal) update_state();
-  // rest follow: the rows' current spacing; rest fixed: frozen at the first step after the
-  // switch (or restored from a restart file)
-  if (rest_follow || (int) ltrow.size() != nrow) ltrow = st.ring;
-  if ((int) lz.size() != nrow + 1) lz.assign(nrow + 1, 0.0);
-  for (int r = 0; r + 1 < nrow; r++) lz[r] = DEMSPH::membrane_axial_rest(sums[nrow + r], ncol, axial_pre);
-  const double k = kspring;
-
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const int row = st.row[i];
-    const double *fp = &fpart[12 * (size_t) i];
-    const double kr = k * ltrow[row], kd = (row > 0) ? k * lz[row - 1] : 0.0, ku = k * lz[row];
+  if (st.stamp != update->ntimestep || !ends_valid || ends_nlocal != atom->nlocal) update_state();
+  const double *Fx = G[FX], *Fy = G[FY], *Fz = G[FZ];
+  for (size_t q = 0; q < own_i.size(); q++) {
+    const int i = own_i[q], g = own_g[q], row = g / W;
     if (row == 0 || row == nrow - 1) {
       // the end rows stay in their planes; clamped: also at their radius
       if (!clamp_ends) {
-        f[i][0] += fp[0] - kr * fp[3] - kd * fp[6] - ku * fp[9];
-        f[i][1] += fp[1] - kr * fp[4] - kd * fp[7] - ku * fp[10];
+        f[i][0] += Fx[g];
+        f[i][1] += Fy[g];
       } else
         f[i][0] = f[i][1] = 0.0;
       f[i][2] = 0.0;
       continue;
     }
-    for (int d = 0; d < 3; d++) f[i][d] += fp[d] - kr * fp[3 + d] - kd * fp[6 + d] - ku * fp[9 + d];
+    f[i][0] += Fx[g];
+    f[i][1] += Fy[g];
+    f[i][2] += Fz[g];
   }
 }
 
@@ -799,6 +790,6 @@ void FixMembrane::restart(char *buf)
 
 double FixMembrane::memory_usage()
 {
-  return (double) (st.normal.size() + st.area.size() + st.area_in.size() + fpart.size() + spr.size()) * sizeof(double) +
-      (double) nbr.size() * sizeof(int);
+  return (double) gbuf.size() * sizeof(double) +
+      (double) (gstamp.size() + gslot.size() + gown.size() + own_i.size() + own_g.size()) * sizeof(int);
 }

@@ -58,31 +58,49 @@ class FixMembrane : public Fix {
   double zend[2], vend[2];      // end planes and their z velocities
   std::vector<double> locsums, lz;
   std::vector<double> sums;     // the per-step sums of update_state (one MPI_Allreduce)
-  std::vector<int> nbr;         // 4 grid neighbours (left, right, down, up) per local node
   double dt_limit;
   DEMSPH::DtLimits dtlimits;
-  int periodic;
 
-  // per local node, from pre_force: the force without the ring/axial rest lengths (k sum d
-  // - p A_in n - dashpot) and the unit vectors of its springs: ring (left + right), down, up
-  std::vector<double> fpart;    // 12 per local atom: f0[3], uring[3], udown[3], uup[3]
-  std::vector<double> spr;      // 12 per local atom: right spring d[3], d/|d|[3]; up spring the same
-  int nmax_state;
+  // grid-order arrays: slot g = row W + col + 1 (W = ncol + 2; the padding columns 0 and
+  // ncol + 1 repeat columns ncol - 1 and 0), NQ arrays of NG = nrow W doubles
+  enum {
+    PX, PY, PZ, VX, VY, VZ,           // positions and velocities of the local and ghost nodes
+    F0X, F0Y, F0Z,                    // pressure + dashpot force
+    DRX, DRY, DRZ, URX, URY, URZ, LR, // right spring: d, d / |d|, |d|
+    DUX, DUY, DUZ, UUX, UUY, UUZ, LU, // up spring
+    NX, NY, NZ, AR, AI, ARP, RAD,     // unit normal, area, inner area, radial projection, radius
+    CV, CA,                           // cell volume and area
+    FX, FY, FZ,                       // the force of the step
+    NQ
+  };
+  int W, NG;
+  std::vector<double> gbuf;
+  double *G[NQ];
+  std::vector<int> gstamp;    // gather stamp per slot: the node is on this rank (local or ghost)
+  int gather_count;
+  std::vector<int> gslot;     // slot of grid node k
+  std::vector<int> gown;      // work array of local_sums
+  std::vector<int> rowown;    // 1 for the rows this rank owns nodes in
+  int rlo, rhi;               // first and last of those rows (rhi < rlo: none)
+  std::vector<int> own_i, own_g;    // owned nodes: local index and slot
+  std::vector<int> end_i, end_e;    // owned end-row nodes and their end (0 bottom, 1 top)
+  int ends_valid, ends_nlocal;
+  bigint ends_stamp;
 
   int grid_index(long long t) const
   {
     const long long k = t - st.first;
     return (k < 0 || k >= (long long) st.nrow * st.ncol) ? -1 : (int) k;
   }
-  void grow_state();
   double current_pressure();
   void read_walls();
   void pin_end_rows();
   void update_state();
-  void update_state_grid(double *ls, double p);
-  std::vector<double> gpos, gout, gcell;    // grid-order work arrays (update_state_grid)
-  std::vector<int> gown;                   // local index of each owned node, -1 otherwise
-  std::vector<int> gslot;                  // slot of each grid node in the padded arrays
+  void grow_grid();
+  void gather();
+  void grid_pass(double p);
+  void local_sums(double *ls);
+  void grid_forces();
 };
 
 }    // namespace LAMMPS_NS
