@@ -277,19 +277,6 @@ def test_bad_input_names_the_argument(tmp_path, line, msg):
     assert msg in str(e.value)
 
 
-def test_rough_membrane_is_refused(tmp_path):
-    """compute triaxial's radial stress comes from the normal contact forces: with friction
-    between grains and membrane it would leave the tangential forces out, so it stops (it
-    warned and went on before)."""
-    write_scene(tmp_path / "scene.data", [(0.0, 0.0, 0.024, 4.5e-3, 0.45e-3, 1.0, 0.0, 0.0)])
-    line = ("pair_coeff 1 2 kn 5e6 kt 5e6 mu 0.3\nfix mb memb membrane grid 28 45 1 axis 0 0 "
-            "pressure 1 kspring 1 walls bot top\ncompute tx grains triaxial membrane mb walls bot top\n"
-            "thermo_style custom step c_tx[1]\nrun 0\n")
-    with pytest.raises(RuntimeError) as e:
-        run_lmp(SCENE + line, tmp_path)
-    assert "grain-membrane friction 0.3" in str(e.value)
-
-
 def test_walls_must_come_before_the_membrane(tmp_path):
     write_scene(tmp_path / "scene.data")
     text = SCENE.replace("fix bot grains", "fix mb memb membrane grid 28 45 1 axis 0 0 pressure 1 kspring 1 "

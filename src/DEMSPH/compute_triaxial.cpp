@@ -3,15 +3,12 @@
 
    Reads, never writes: the membrane state of fix membrane (volume V, height H, projected
    inner areas, row radii), the walls of fix wall/clump (normal force on the top and
-   bottom walls), and the coefficients of pair granular/clump.  The radial stress is the
-   radial component of the grain-membrane contact forces on the nodes of rows 1 .. nrow-2,
-   re-evaluated here with the contact law (demsph_contact.h: normal spring and dashpot,
-   the tangential force is zero for the frictionless membrane contact), over the projected
-   inner-face area of the same rows; independent of what other fixes add to f[].  Only the
-   normal part of the law is evaluated (as linear_contact: kn delta - c_n v_n); the
-   tangential force of a frictionless contact is zero.  The
-   contacts come from a skip list of the pair's neighbour list (grain-membrane pairs only),
-   one MPI_Allreduce per step it is invoked.
+   bottom walls), and the radial sums that pair granular/clump tallies while it computes
+   the contacts (demsph_tally.h: the radial components of the full grain-membrane contact
+   forces on the nodes of rows 1 .. nrow-2 and of the middle half), over the projected
+   inner-face area of the same rows: from the pair and wall forces alone, independent of
+   what other fixes add to f[].  One MPI_Allreduce (3 doubles) per step the vector is
+   invoked, none for the scalar.
 ------------------------------------------------------------------------- */
 
 #include "compute_triaxial.h"
@@ -25,9 +22,6 @@
 #include "memory.h"
 #include "modify.h"
 #include "fix.h"
-#include "neigh_list.h"
-#include "neigh_request.h"
-#include "neighbor.h"
 #include "update.h"
 
 #include <cmath>
@@ -41,7 +35,7 @@ using namespace LAMMPS_NS;
 ------------------------------------------------------------------------- */
 
 ComputeTriaxial::ComputeTriaxial(LAMMPS *lmp, int narg, char **arg) :
-    Compute(lmp, narg, arg), mem(nullptr), coeffs(nullptr), list(nullptr)
+    Compute(lmp, narg, arg), mem(nullptr)
 {
   walls[0] = walls[1] = nullptr;
   wall_index[0] = wall_index[1] = -1;
@@ -50,7 +44,6 @@ ComputeTriaxial::ComputeTriaxial(LAMMPS *lmp, int narg, char **arg) :
   grain_volume = 0.0;
   contact[0] = contact[1] = contact[2] = 0.0;
   contact_stamp = -1;
-  memtype_mask_ok = 0;
   int iarg = 3;
   while (iarg < narg) {
     const char *kw = arg[iarg];
@@ -130,17 +123,10 @@ void ComputeTriaxial::init()
     if (wall_index[e] < 0)
       error->all(FLERR, "Compute triaxial walls: fix {} has no zplane {} wall", wall_id[e], e ? "HI" : "LO");
   }
-  // the contact coefficients of pair granular/clump
-  auto found = DEMSPH::extract_all(lmp, "demsph:contact_coeffs");
-  if (found.empty())
-    error->all(FLERR, "Compute triaxial needs pair_style granular/clump (its contact coefficients give the "
-               "grain-membrane forces)");
-  coeffs = (DEMSPH::ContactCoeffs **) found[0].ptr;
-
   geom.init(lmp, true);
   const DEMSPH::ClumpView cv = geom.view(atom);
 
-  // types of the grains and the membrane (the skip list keeps grain-membrane pairs only)
+  // the grains and the membrane must not share an atom type
   const int nt = atom->ntypes;
   std::vector<int> loc(2 * (nt + 1), 0), all(2 * (nt + 1), 0);
   double vg = 0.0;
@@ -153,35 +139,29 @@ void ComputeTriaxial::init()
   }
   MPI_Allreduce(loc.data(), all.data(), 2 * (nt + 1), MPI_INT, MPI_MAX, world);
   MPI_Allreduce(&vg, &grain_volume, 1, MPI_DOUBLE, MPI_SUM, world);
-  int *iskip = new int[nt + 1];
-  int **ijskip;
-  memory->create(ijskip, nt + 1, nt + 1, "triaxial:ijskip");
-  for (int a = 1; a <= nt; a++) {
-    const int ga = all[a], ma = all[nt + 1 + a];
-    if (ga && ma)
+  for (int a = 1; a <= nt; a++)
+    if (all[a] && all[nt + 1 + a])
       error->all(FLERR, "Compute triaxial: atom type {} is both in group {} and in the membrane of fix {}",
                  a, group->names[igroup], mem_id);
-    iskip[a] = (ga || ma) ? 0 : 1;
-    for (int b = 1; b <= nt; b++) {
-      const int gb = all[b], mb = all[nt + 1 + b];
-      ijskip[a][b] = ((ga && mb) || (ma && gb)) ? 0 : 1;
-    }
+  // the radial sums, tallied by pair granular/clump (every sub-style of that name) while it
+  // computes the contacts
+  tallies.clear();
+  DEMSPH::RadialTally t;
+  t.owner = id;
+  t.grainbit = groupbit;
+  t.nodebit = mem->groupbit;
+  t.xc = mem->xc;
+  t.yc = mem->yc;
+  t.first = mem->first;
+  t.nrow = mem->nrow;
+  t.ncol = mem->ncol;
+  for (auto &e : DEMSPH::extract_all(lmp, DEMSPH::RadialTallies::EXTRACT_KEY)) {
+    auto *reg = (DEMSPH::RadialTallies *) e.ptr;
+    tallies.emplace_back(reg, reg->add(t));
   }
-  for (int a = 1; a <= nt; a++) {
-    if (!all[nt + 1 + a]) continue;
-    for (int b = 1; b <= nt; b++)
-      if (all[b] && coeffs[a][b].mu > 0.0 && coeffs[a][b].kt > 0.0)
-        error->all(FLERR, "Compute triaxial: grain-membrane friction {} (types {} {}): the radial stress "
-                   "is measured from the normal contact forces, exact only for a frictionless "
-                   "membrane: set mu 0 (or kt 0) for these type pairs", coeffs[a][b].mu, b, a);
-  }
-  auto *req = neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
-  req->set_skip(iskip, ijskip);
-}
-
-void ComputeTriaxial::init_list(int, NeighList *ptr)
-{
-  list = ptr;
+  if (tallies.empty())
+    error->all(FLERR, "Compute triaxial needs pair_style granular/clump (it tallies the grain-membrane "
+               "contact forces)");
 }
 
 /* ----------------------------------------------------------------------
@@ -190,84 +170,19 @@ void ComputeTriaxial::init_list(int, NeighList *ptr)
 
 void ComputeTriaxial::contacts()
 {
-  if (contact_stamp == update->ntimestep) return;
   double **x = atom->x;
-  double **v = atom->v;
-  double **omega = atom->omega;
-  const double *rmass = atom->rmass;
   const int *mask = atom->mask;
-  const int *type = atom->type;
-  const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
-  const int newton = force->newton_pair;
-  const double dt = update->dt;
-  const int nrow = mem->nrow, ncol = mem->ncol;
-  const DEMSPH::ClumpView cv = geom.view(atom);
+  const int nrow = mem->nrow;
   double loc[3] = {0.0, 0.0, 0.0};
-
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i0 = list->ilist[ii];
-    const int *jlist = list->firstneigh[i0];
-    for (int jj = 0; jj < list->numneigh[i0]; jj++) {
-      const int j0 = jlist[jj] & NEIGHMASK;
-      int g = i0, m = j0;
-      if (mask[i0] & mem->groupbit) {
-        g = j0;
-        m = i0;
-      }
-      if (!(mask[g] & groupbit) || !(mask[m] & mem->groupbit)) continue;
-      if (!newton && m >= nlocal) continue;    // counted by the owner of the node
-      const double Rg = cv.sphere_radius(g), Rm = cv.sphere_radius(m);
-      const double radsum = Rg + Rm;
-      double cm[3];
-      cv.centre(m, 0, cm);
-      // quick rejection: the grain's bounding sphere clear of the node
-      {
-        const double dx = x[g][0] - cm[0], dy = x[g][1] - cm[1], dz = x[g][2] - cm[2];
-        const double rb = atom->radius[g] + Rm;
-        if (dx * dx + dy * dy + dz * dz >= rb * rb) continue;
-      }
-      // the node's row (ghost nodes have no entry in the state: from the tag)
-      const int row = mem->row_of(tag[m]);
-      const bool rows = row > 0 && row < nrow - 1, mid = 4 * row >= nrow && 4 * row < 3 * nrow;
-      if (!rows && !mid) continue;
-      const double rx = x[m][0] - mem->xc, ry = x[m][1] - mem->yc, rn = sqrt(rx * rx + ry * ry);
-      if (rn <= 0.0) continue;
-      const double erx = rx / rn, ery = ry / rn;    // the node's radial direction
-      for (int s = 0; s < cv.nspheres(g); s++) {
-        double cg[3];
-        cv.centre(g, s, cg);
-        const double d[3] = {cg[0] - cm[0], cg[1] - cm[1], cg[2] - cm[2]};
-        const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        if (rsq >= radsum * radsum || rsq == 0.0) continue;
-        const DEMSPH::ContactCoeffs &c = coeffs[type[g]][type[m]];
-        const double r = sqrt(rsq);
-        const double rinv = 1.0 / r;
-        const double n[3] = {d[0] * rinv, d[1] * rinv, d[2] * rinv};    // from the node to the grain
-        const double delta = radsum - r;
-        // the normal force of demsph_contact.h (linear_contact): F_n = kn delta - c_n v_n,
-        // c_n = 2 zeta_n sqrt(m_eff kn); v_n of the material points at the contact point
-        double fn = c.kn * delta;
-        if (c.zn > 0.0) {
-          const double meff = rmass[g] * rmass[m] / (rmass[g] + rmass[m]);
-          const double li = Rg - 0.5 * delta;
-          const double cpt[3] = {cg[0] - li * n[0], cg[1] - li * n[1], cg[2] - li * n[2]};
-          const double rg[3] = {cpt[0] - x[g][0], cpt[1] - x[g][1], cpt[2] - x[g][2]};
-          const double rm[3] = {cpt[0] - x[m][0], cpt[1] - x[m][1], cpt[2] - x[m][2]};
-          const double *wg = omega[g], *wm = omega[m];
-          const double vrel[3] = {
-              v[g][0] + wg[1] * rg[2] - wg[2] * rg[1] - v[m][0] - (wm[1] * rm[2] - wm[2] * rm[1]),
-              v[g][1] + wg[2] * rg[0] - wg[0] * rg[2] - v[m][1] - (wm[2] * rm[0] - wm[0] * rm[2]),
-              v[g][2] + wg[0] * rg[1] - wg[1] * rg[0] - v[m][2] - (wm[0] * rm[1] - wm[1] * rm[0])};
-          const double vn = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2];
-          fn -= 2.0 * c.zn * sqrt(meff * c.kn) * vn;
-        }
-        // force on the node: -fn n; its radial component
-        const double fr = -fn * (n[0] * erx + n[1] * ery);
-        if (rows) loc[0] += fr;
-        if (mid) loc[1] += fr;
-      }
-    }
+  for (auto &e : tallies) {
+    const DEMSPH::RadialTally &t = e.first->list[e.second];
+    if (t.stamp != update->ntimestep)
+      error->all(FLERR, "Compute triaxial {}: the grain-membrane contact forces are of step {}, not of the "
+                 "current step {} (pair granular/clump has not computed this step)", id, t.stamp,
+                 update->ntimestep);
+    loc[0] += t.sum[0];
+    loc[1] += t.sum[1];
   }
 
   // escapes: grain centres beyond an end plane or outside the row radii (interpolated in z)

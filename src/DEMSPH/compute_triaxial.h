@@ -18,9 +18,12 @@ ComputeStyle(triaxial,ComputeTriaxial);
 #include "demsph_clump_geometry.h"
 #include "demsph_contact.h"
 #include "demsph_membrane.h"
+#include "demsph_tally.h"
 #include "demsph_wall.h"
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -30,7 +33,6 @@ class ComputeTriaxial : public Compute {
   ComputeTriaxial(class LAMMPS *, int, char **);
   ~ComputeTriaxial() override;
   void init() override;
-  void init_list(int, class NeighList *) override;
   double compute_scalar() override;
   void compute_vector() override;
   int modify_param(int, char **) override;
@@ -40,9 +42,8 @@ class ComputeTriaxial : public Compute {
   const DEMSPH::MembraneState *mem;
   const DEMSPH::WallState *walls[2];
   int wall_index[2];
-  DEMSPH::ContactCoeffs **coeffs;
-  class NeighList *list;
-  int memtype_mask_ok;
+  // the pair's radial sums of this compute: (registry, index)
+  std::vector<std::pair<DEMSPH::RadialTallies *, int>> tallies;
   double vref, href;
   int ref_set;
   double grain_volume;

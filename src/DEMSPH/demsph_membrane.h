@@ -140,9 +140,8 @@ namespace DEMSPH {
     // per node, in grid order: slot(tag) = row width + col + 1; valid for the nodes this
     // rank owns (of the step of stamp)
     int width = 0;              // ncol + 2
-    const double *normal[3] = {nullptr, nullptr, nullptr};    // unit outward normal
-    const double *area = nullptr;     // tributary area |N| / 4
-    const double *area_in = nullptr;  // inner-face area A (r - r_m) / r
+    const double *avec[3] = {nullptr, nullptr, nullptr};    // area vector A n = N / 4
+    const double *inner = nullptr;    // inner-face fraction (r - r_m) / r: A_in = A inner
     int row_of(long long tag) const { return (int) ((tag - first) / ncol); }
     int slot(long long tag) const
     {

@@ -24,14 +24,25 @@
 #include "group.h"
 #include "input.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "update.h"
 #include "variable.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
+
+// the grid loops are also compiled for AVX2 (4 doubles per instruction instead of the 2 of
+// the x86-64 baseline), chosen at run time by the CPU; no FMA, so both give the same
+// rounding (IEEE sqrt and division, the same operations in the same order)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(DEMSPH_NO_CLONES)
+#define DEMSPH_GRID_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define DEMSPH_GRID_CLONES
+#endif
 
 /* ----------------------------------------------------------------------
    fix ID group membrane grid NROW NCOL FIRST axis XC YC pressure P|v_name kspring K
@@ -57,8 +68,8 @@ FixMembrane::FixMembrane(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
   gather_count = 0;
   rlo = 0;
   rhi = -1;
-  ends_valid = ends_nlocal = 0;
-  ends_stamp = -1;
+  ends_valid = lists_nlocal = lists_nall = 0;
+  lists_call = -1;
 
   int have_grid = 0, have_axis = 0, have_ends = 0;
   int iarg = 3;
@@ -291,7 +302,7 @@ void FixMembrane::pin_end_rows()
   };
   // the end nodes of the last gather (their local indices hold until the next exchange,
   // which comes after post_integrate); at set-up, or if the atoms changed, from the tags
-  if (ends_valid && ends_nlocal == atom->nlocal && ends_stamp == update->ntimestep - 1) {
+  if (ends_valid && lists_nlocal == atom->nlocal && lists_call == neighbor->lastcall) {
     for (size_t q = 0; q < end_i.size(); q++) pin(end_i[q], end_e[q]);
     return;
   }
@@ -406,65 +417,108 @@ void FixMembrane::grow_grid()
     gslot.resize((size_t) nrow * ncol);
     for (int k = 0; k < nrow * ncol; k++) gslot[k] = (k / ncol) * W + (k % ncol) + 1;
   }
-  rowown.assign(nrow, 0);
-  st.normal[0] = G[NX];
-  st.normal[1] = G[NY];
-  st.normal[2] = G[NZ];
-  st.area = G[AR];
-  st.area_in = G[AI];
+  st.avec[0] = G[AVX];
+  st.avec[1] = G[AVY];
+  st.avec[2] = G[AVZ];
+  st.inner = G[INN];
 }
 
 void FixMembrane::gather()
 {
-  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int nrow = st.nrow, ncol = st.ncol;
   double **x = atom->x;
   double **v = atom->v;
-  const int *mask = atom->mask;
-  const tagint *tag = atom->tag;
   grow_grid();
-  const int stamp = ++gather_count;
+  // the lists change only when the atoms do (a neighbour build, or a new set-up)
+  if (lists_call != neighbor->lastcall || lists_nlocal != atom->nlocal || lists_nall != atom->nlocal + atom->nghost ||
+      !ends_valid)
+    build_lists();
   const bool damp = cdamp > 0.0;
   const bool px = domain->xperiodic, py = domain->yperiodic;
   const double lx = domain->xprd, ly = domain->yprd;
   double *gx = G[PX], *gy = G[PY], *gz = G[PZ], *gvx = G[VX], *gvy = G[VY], *gvz = G[VZ];
+  const int n = (int) gl_i.size();
+  const int *li = gl_i.data(), *lg = gl_g.data();
+  for (int q = 0; q < n; q++) {
+    const int i = li[q], g = lg[q];
+    gx[g] = x[i][0];
+    gy[g] = x[i][1];
+    gz[g] = x[i][2];
+  }
+  if (damp)
+    for (int q = 0; q < n; q++) {
+      const int i = li[q], g = lg[q];
+      gvx[g] = v[i][0];
+      gvy[g] = v[i][1];
+      gvz[g] = v[i][2];
+    }
+  // periodic in x or y: a node's position is the image nearest the axis
+  if (px || py)
+    for (int q = 0; q < n; q++) {
+      const int g = lg[q];
+      if (px) {
+        const double d = gx[g] - st.xc;
+        if (d > 0.5 * lx) gx[g] -= lx;
+        else if (d < -0.5 * lx) gx[g] += lx;
+      }
+      if (py) {
+        const double d = gy[g] - st.yc;
+        if (d > 0.5 * ly) gy[g] -= ly;
+        else if (d < -0.5 * ly) gy[g] += ly;
+      }
+    }
+  // padding columns of the rows read by the passes (rlo - 1 .. rhi + 1)
+  const int nvec = damp ? 6 : 3;
+  const int qs[6] = {PX, PY, PZ, VX, VY, VZ};
+  for (int r = MAX(0, rlo - 1); r <= MIN(nrow - 1, rhi + 1); r++)
+    for (int q = 0; q < nvec; q++) {
+      double *a = G[qs[q]];
+      a[r * W] = a[r * W + ncol];
+      a[r * W + ncol + 1] = a[r * W + 1];
+    }
+}
+
+/* ----------------------------------------------------------------------
+   after each neighbour build (the local and ghost atoms change only then): the slots of the
+   local and ghost nodes, the owned nodes (in local and in grid order), the owned end nodes,
+   the rows to process, and the check that every owned node has its grid neighbours here
+------------------------------------------------------------------------- */
+
+void FixMembrane::build_lists()
+{
+  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  const int stamp = ++gather_count;
   int *gs = gstamp.data();
+  gl_i.clear();
+  gl_g.clear();
+  own_i.clear();
+  own_g.clear();
   end_i.clear();
   end_e.clear();
+  rowown.assign(nrow, 0);
   for (int i = 0; i < nall; i++) {
     if (!(mask[i] & groupbit)) continue;
     const int k = grid_index(tag[i]);
     if (k < 0) continue;
     const int g = gslot[k];
-    double xi = x[i][0], yi = x[i][1];
-    if (px) {
-      const double d = xi - st.xc;
-      if (d > 0.5 * lx) xi -= lx;
-      else if (d < -0.5 * lx) xi += lx;
-    }
-    if (py) {
-      const double d = yi - st.yc;
-      if (d > 0.5 * ly) yi -= ly;
-      else if (d < -0.5 * ly) yi += ly;
-    }
-    gx[g] = xi;
-    gy[g] = yi;
-    gz[g] = x[i][2];
-    if (damp) {
-      gvx[g] = v[i][0];
-      gvy[g] = v[i][1];
-      gvz[g] = v[i][2];
-    }
+    gl_i.push_back(i);
+    gl_g.push_back(g);
     gs[g] = stamp;
     if (i < nlocal) {
       const int r = g / W;
       rowown[r] = 1;
+      own_i.push_back(i);
+      own_g.push_back(g);
       if (r == 0 || r == nrow - 1) {
         end_i.push_back(i);
         end_e.push_back(r ? 1 : 0);
       }
     }
   }
-  // the owned nodes in grid order, and the rows to process
+  own_sorted = own_g;
+  std::sort(own_sorted.begin(), own_sorted.end());
   rlo = nrow;
   rhi = -1;
   for (int r = 0; r < nrow; r++)
@@ -472,22 +526,7 @@ void FixMembrane::gather()
       rlo = MIN(rlo, r);
       rhi = r;
     }
-  own_i.clear();
-  own_g.clear();
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    own_i.push_back(i);
-    own_g.push_back(gslot[grid_index(tag[i])]);
-  }
-  // padding columns of the rows read by the passes (rlo - 1 .. rhi + 1)
-  const int nvec = damp ? 6 : 3;
-  const int qs[6] = {PX, PY, PZ, VX, VY, VZ};
-  for (int r = MAX(0, rlo - 1); r <= MIN(nrow - 1, rhi + 1); r++) {
-    for (int q = 0; q < nvec; q++) {
-      double *a = G[qs[q]];
-      a[r * W] = a[r * W + ncol];
-      a[r * W + ncol + 1] = a[r * W + 1];
-    }
+  for (int r = 0; r < nrow; r++) {
     gs[r * W] = gs[r * W + ncol];
     gs[r * W + ncol + 1] = gs[r * W + 1];
   }
@@ -501,9 +540,10 @@ void FixMembrane::gather()
       error->one(FLERR, "Fix membrane {}: a grid neighbour of membrane atom {} is not on this rank or its "
                  "ghosts: increase comm_modify cutoff", id, tag[own_i[q]]);
   }
+  lists_call = neighbor->lastcall;
+  lists_nlocal = nlocal;
+  lists_nall = nall;
   ends_valid = 1;
-  ends_nlocal = nlocal;
-  ends_stamp = update->ntimestep;
 }
 
 /* ----------------------------------------------------------------------
@@ -514,7 +554,7 @@ void FixMembrane::gather()
    the cell volumes and areas
 ------------------------------------------------------------------------- */
 
-void FixMembrane::grid_pass(double p)
+DEMSPH_GRID_CLONES void FixMembrane::grid_pass(double p)
 {
   const int nrow = st.nrow, ncol = st.ncol;
   if (rhi < rlo) return;
@@ -525,11 +565,11 @@ void FixMembrane::grid_pass(double p)
   const double *__restrict gvx = G[VX], *__restrict gvy = G[VY], *__restrict gvz = G[VZ];
   double *__restrict f0x = G[F0X], *__restrict f0y = G[F0Y], *__restrict f0z = G[F0Z];
   double *__restrict drx = G[DRX], *__restrict dry = G[DRY], *__restrict drz = G[DRZ];
-  double *__restrict urx = G[URX], *__restrict ury = G[URY], *__restrict urz = G[URZ], *__restrict Lr = G[LR];
+  double *__restrict lir = G[IR], *__restrict Lr = G[LR];
   double *__restrict dux = G[DUX], *__restrict duy = G[DUY], *__restrict duz = G[DUZ];
-  double *__restrict uux = G[UUX], *__restrict uuy = G[UUY], *__restrict uuz = G[UUZ], *__restrict Lu = G[LU];
-  double *__restrict ex = G[NX], *__restrict ey = G[NY], *__restrict ez = G[NZ];
-  double *__restrict ar = G[AR], *__restrict ai = G[AI], *__restrict arp = G[ARP], *__restrict rad = G[RAD];
+  double *__restrict liu = G[IU], *__restrict Lu = G[LU];
+  double *__restrict avx = G[AVX], *__restrict avy = G[AVY], *__restrict avz = G[AVZ];
+  double *__restrict inn = G[INN], *__restrict arp = G[ARP], *__restrict rad = G[RAD];
   double *__restrict cvol = G[CV], *__restrict carea = G[CA];
   for (int r = MAX(0, rlo - 1); r <= rhi; r++) {
     const int rd = (r > 0) ? r - 1 : r, ru = (r < nrow - 1) ? r + 1 : r;
@@ -544,19 +584,16 @@ void FixMembrane::grid_pass(double p)
         const double tx = X[g + 1] - X[g - 1], ty = Y[g + 1] - Y[g - 1], tzz = Z[g + 1] - Z[g - 1];
         const double zx = X[bu + c] - X[bd + c], zy = Y[bu + c] - Y[bd + c], zz = Z[bu + c] - Z[bd + c];
         const double Nx = ty * zz - tzz * zy, Ny = tzz * zx - tx * zz, Nz = tx * zy - ty * zx;
-        const double nn = sqrt(Nx * Nx + Ny * Ny + Nz * Nz);
         const double rx = px - xc, ry = py - yc, rn = sqrt(rx * rx + ry * ry);
         // rn + tiny == rn for any rn > 1e-284: a guard without a comparison (vectorisable)
         const double irn = 1.0 / (rn + tiny);
         const double dr = rn - rm;
         const double inner = 0.5 * (dr + fabs(dr)) * irn;    // (r - r_m) / r, 0 inside r_m
-        const double inv = 1.0 / (nn + tiny);
         const double pa = p * 0.25 * inner;
-        ex[g] = Nx * inv;
-        ey[g] = Ny * inv;
-        ez[g] = Nz * inv;
-        ar[g] = 0.25 * nn;
-        ai[g] = 0.25 * nn * inner;
+        avx[g] = 0.25 * Nx;    // the area vector A n (|N| = 4 A)
+        avy[g] = 0.25 * Ny;
+        avz[g] = 0.25 * Nz;
+        inn[g] = inner;
         arp[g] = 0.25 * inner * (Nx * rx + Ny * ry) * irn;
         rad[g] = rn;
         f0x[g] = -pa * Nx;
@@ -569,15 +606,13 @@ void FixMembrane::grid_pass(double p)
         drx[g] = dx;
         dry[g] = dy;
         drz[g] = dz;
-        urx[g] = dx * li;
-        ury[g] = dy * li;
-        urz[g] = dz * li;
+        lir[g] = li;
         Lr[g] = L;
       }
       // the left neighbour of column 0 is column ncol - 1: its right spring in the padding
       {
-        double *a[7] = {drx, dry, drz, urx, ury, urz, Lr};
-        for (int q = 0; q < 7; q++) a[q][r * W] = a[q][r * W + ncol];
+        double *a[5] = {drx, dry, drz, lir, Lr};
+        for (int q = 0; q < 5; q++) a[q][r * W] = a[q][r * W + ncol];
       }
       if (damp)
 #pragma GCC ivdep
@@ -601,9 +636,7 @@ void FixMembrane::grid_pass(double p)
         dux[g] = dx;
         duy[g] = dy;
         duz[g] = dz;
-        uux[g] = dx * li;
-        uuy[g] = dy * li;
-        uuz[g] = dz * li;
+        liu[g] = li;
         Lu[g] = L;
       }
     }
@@ -649,29 +682,38 @@ void FixMembrane::local_sums(double *ls)
   const double ref_bot[3] = {st.xc, st.yc, zend[0]}, ref_top[3] = {st.xc, st.yc, zend[1]};
   double vol = 0.0, alat = 0.0, atop = 0.0, arad = 0.0, arad_mid = 0.0;
   const double *gx = G[PX], *gy = G[PY], *gz = G[PZ];
-  // own_g is in local order: visit the owned nodes in grid order (the order of the sums
-  // does not depend on how the atoms are sorted)
-  if ((int) gown.size() != NG) gown.assign(NG, 0);
-  for (int g : own_g) gown[g] = 1;
-  for (int r = rlo; r <= rhi; r++) {
-    const bool rows = r > 0 && r < nrow - 1, mid = 4 * r >= nrow && 4 * r < 3 * nrow;
-    for (int g = r * W + 1; g <= r * W + st.ncol; g++) {
-      if (!gown[g]) continue;
-      gown[g] = 0;
-      ls[r] += G[LR][g];
-      ls[2 * nrow + r] += G[RAD][g];
-      ls[3 * nrow + r] += gz[g];
-      if (rows) arad += G[ARP][g];
-      if (mid) arad_mid += G[ARP][g];
-      if (r + 1 < nrow) {
-        ls[nrow + r] += G[LU][g];
-        vol += G[CV][g];
-        alat += G[CA][g];
+  const double *Lr = G[LR], *Lu = G[LU], *rad = G[RAD], *arp = G[ARP], *cvol = G[CV], *carea = G[CA];
+  // the owned nodes in grid order (the order of the sums does not depend on how the atoms
+  // are sorted), a row at a time with its sums in registers
+  const int n = (int) own_sorted.size();
+  const int *os = own_sorted.data();
+  int q = 0;
+  while (q < n) {
+    const int r = os[q] / W, gend = (r + 1) * W;
+    const bool rows = r > 0 && r < nrow - 1, mid = 4 * r >= nrow && 4 * r < 3 * nrow, up = r + 1 < nrow;
+    double sring = ls[r], saxial = ls[nrow + r], srad = ls[2 * nrow + r], sz = ls[3 * nrow + r];
+    for (; q < n && os[q] < gend; q++) {
+      const int g = os[q];
+      sring += Lr[g];
+      srad += rad[g];
+      sz += gz[g];
+      if (rows) arad += arp[g];
+      if (mid) arad_mid += arp[g];
+      if (up) {
+        saxial += Lu[g];
+        vol += cvol[g];
+        alat += carea[g];
       }
-      const double p3[3] = {gx[g], gy[g], gz[g]}, pr3[3] = {gx[g + 1], gy[g + 1], gz[g + 1]};
-      if (r == nrow - 1) atop += DEMSPH::membrane_top_fan(ref_top, p3, pr3, vol);
-      if (r == 0) DEMSPH::membrane_bottom_fan(ref_bot, p3, pr3, vol);
+      if (r == nrow - 1 || r == 0) {
+        const double p3[3] = {gx[g], gy[g], gz[g]}, pr3[3] = {gx[g + 1], gy[g + 1], gz[g + 1]};
+        if (r == nrow - 1) atop += DEMSPH::membrane_top_fan(ref_top, p3, pr3, vol);
+        if (r == 0) DEMSPH::membrane_bottom_fan(ref_bot, p3, pr3, vol);
+      }
     }
+    ls[r] = sring;
+    ls[nrow + r] = saxial;
+    ls[2 * nrow + r] = srad;
+    ls[3 * nrow + r] = sz;
   }
   ls[4 * nrow] = vol;
   ls[4 * nrow + 1] = alat;
@@ -686,15 +728,14 @@ void FixMembrane::local_sums(double *ls)
    per slot of the owned rows (d_l = -d_r of the left neighbour, d_d = -d_u of the lower)
 ------------------------------------------------------------------------- */
 
-void FixMembrane::grid_forces()
+DEMSPH_GRID_CLONES void FixMembrane::grid_forces()
 {
   const int nrow = st.nrow, ncol = st.ncol;
   const double k = kspring;
   const double *__restrict f0x = G[F0X], *__restrict f0y = G[F0Y], *__restrict f0z = G[F0Z];
   const double *__restrict drx = G[DRX], *__restrict dry = G[DRY], *__restrict drz = G[DRZ];
-  const double *__restrict urx = G[URX], *__restrict ury = G[URY], *__restrict urz = G[URZ];
+  const double *__restrict lir = G[IR], *__restrict liu = G[IU];
   const double *__restrict dux = G[DUX], *__restrict duy = G[DUY], *__restrict duz = G[DUZ];
-  const double *__restrict uux = G[UUX], *__restrict uuy = G[UUY], *__restrict uuz = G[UUZ];
   double *__restrict Fx = G[FX], *__restrict Fy = G[FY], *__restrict Fz = G[FZ];
   for (int r = rlo; r <= rhi; r++) {
     const int b = r * W + 1;
@@ -705,14 +746,16 @@ void FixMembrane::grid_forces()
     for (int c = 0; c < ncol; c++) {
       const int g = b + c, gl = g - 1, gd = g - od;
       const double dlx = -drx[gl], dly = -dry[gl], dlz = -drz[gl];
-      const double ulx = -urx[gl], uly = -ury[gl], ulz = -urz[gl];
+      // unit vectors d / |d| (the products of the right and up springs of the grid pass)
+      const double urx = drx[g] * lir[g], ury = dry[g] * lir[g], urz = drz[g] * lir[g];
+      const double ulx = -(drx[gl] * lir[gl]), uly = -(dry[gl] * lir[gl]), ulz = -(drz[gl] * lir[gl]);
       const double ddx = sd * -dux[gd], ddy = sd * -duy[gd], ddz = sd * -duz[gd];
-      const double udx = sd * -uux[gd], udy = sd * -uuy[gd], udz = sd * -uuz[gd];
+      const double udx = sd * -(dux[gd] * liu[gd]), udy = sd * -(duy[gd] * liu[gd]), udz = sd * -(duz[gd] * liu[gd]);
       const double dux_ = su * dux[g], duy_ = su * duy[g], duz_ = su * duz[g];
-      const double uux_ = su * uux[g], uuy_ = su * uuy[g], uuz_ = su * uuz[g];
-      Fx[g] = f0x[g] + k * (dlx + drx[g] + ddx + dux_) - kr * (ulx + urx[g]) - kd * udx - ku * uux_;
-      Fy[g] = f0y[g] + k * (dly + dry[g] + ddy + duy_) - kr * (uly + ury[g]) - kd * udy - ku * uuy_;
-      Fz[g] = f0z[g] + k * (dlz + drz[g] + ddz + duz_) - kr * (ulz + urz[g]) - kd * udz - ku * uuz_;
+      const double uux_ = su * (dux[g] * liu[g]), uuy_ = su * (duy[g] * liu[g]), uuz_ = su * (duz[g] * liu[g]);
+      Fx[g] = f0x[g] + k * (dlx + drx[g] + ddx + dux_) - kr * (ulx + urx) - kd * udx - ku * uux_;
+      Fy[g] = f0y[g] + k * (dly + dry[g] + ddy + duy_) - kr * (uly + ury) - kd * udy - ku * uuy_;
+      Fz[g] = f0z[g] + k * (dlz + drz[g] + ddz + duz_) - kr * (ulz + urz) - kd * udz - ku * uuz_;
     }
   }
 }
@@ -725,7 +768,7 @@ void FixMembrane::post_force(int)
 {
   const int nrow = st.nrow;
   double **f = atom->f;
-  if (st.stamp != update->ntimestep || !ends_valid || ends_nlocal != atom->nlocal) update_state();
+  if (st.stamp != update->ntimestep || !ends_valid || lists_nlocal != atom->nlocal) update_state();
   const double *Fx = G[FX], *Fy = G[FY], *Fz = G[FZ];
   for (size_t q = 0; q < own_i.size(); q++) {
     const int i = own_i[q], g = own_g[q], row = g / W;
@@ -791,5 +834,5 @@ void FixMembrane::restart(char *buf)
 double FixMembrane::memory_usage()
 {
   return (double) gbuf.size() * sizeof(double) +
-      (double) (gstamp.size() + gslot.size() + gown.size() + own_i.size() + own_g.size()) * sizeof(int);
+      (double) (gstamp.size() + gslot.size() + gl_i.size() + gl_g.size() + own_i.size() + own_g.size() + own_sorted.size()) * sizeof(int);
 }

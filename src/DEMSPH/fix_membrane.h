@@ -66,9 +66,10 @@ class FixMembrane : public Fix {
   enum {
     PX, PY, PZ, VX, VY, VZ,           // positions and velocities of the local and ghost nodes
     F0X, F0Y, F0Z,                    // pressure + dashpot force
-    DRX, DRY, DRZ, URX, URY, URZ, LR, // right spring: d, d / |d|, |d|
-    DUX, DUY, DUZ, UUX, UUY, UUZ, LU, // up spring
-    NX, NY, NZ, AR, AI, ARP, RAD,     // unit normal, area, inner area, radial projection, radius
+    DRX, DRY, DRZ, IR, LR,            // right spring: d, 1 / |d|, |d|
+    DUX, DUY, DUZ, IU, LU,            // up spring
+    AVX, AVY, AVZ, INN,               // area vector A n, inner fraction (r - r_m) / r
+    ARP, RAD,                         // radial projection of the inner area, radius
     CV, CA,                           // cell volume and area
     FX, FY, FZ,                       // the force of the step
     NQ
@@ -79,13 +80,15 @@ class FixMembrane : public Fix {
   std::vector<int> gstamp;    // gather stamp per slot: the node is on this rank (local or ghost)
   int gather_count;
   std::vector<int> gslot;     // slot of grid node k
-  std::vector<int> gown;      // work array of local_sums
   std::vector<int> rowown;    // 1 for the rows this rank owns nodes in
   int rlo, rhi;               // first and last of those rows (rhi < rlo: none)
+  // lists of the last neighbour build (build_lists)
+  std::vector<int> gl_i, gl_g;      // local and ghost nodes: local index and slot
   std::vector<int> own_i, own_g;    // owned nodes: local index and slot
+  std::vector<int> own_sorted;      // the owned slots in grid order
   std::vector<int> end_i, end_e;    // owned end-row nodes and their end (0 bottom, 1 top)
-  int ends_valid, ends_nlocal;
-  bigint ends_stamp;
+  int ends_valid, lists_nlocal, lists_nall;
+  bigint lists_call;
 
   int grid_index(long long t) const
   {
@@ -98,6 +101,7 @@ class FixMembrane : public Fix {
   void update_state();
   void grow_grid();
   void gather();
+  void build_lists();
   void grid_pass(double p);
   void local_sums(double *ls);
   void grid_forces();

@@ -251,6 +251,11 @@ void PairGranularClump::compute(int eflag, int vflag)
   const int hist_update = update->setupflag ? 0 : 1;
   double nsub_total = 0.0, npair_total = 0.0;
   double fi[3], ti[3], tj[3], energy;
+  // the sums the readers registered (demsph_tally.h): zero, then per grain-node contact
+  const int tallybit = tallies.anybit;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  for (auto &t : tallies.list) t.sum[0] = t.sum[1] = 0.0;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -300,8 +305,20 @@ void PairGranularClump::compute(int eflag, int vflag)
       }
       if (evflag)
         ev_tally_xyz(i, j, nlocal, newton_pair, energy, 0.0, fi[0], fi[1], fi[2], dx, dy, dz);
+      if ((mask[i] | mask[j]) & tallybit)
+        for (auto &t : tallies.list) {
+          // the force on the node: -f_i if the node is j, f_i if it is i
+          if ((mask[j] & t.nodebit) && (mask[i] & t.grainbit)) {
+            if (newton_pair || j < nlocal) {
+              const double fm[3] = {-fi[0], -fi[1], -fi[2]};
+              DEMSPH::RadialTallies::add_force(t, x[j], tag[j], fm);
+            }
+          } else if ((mask[i] & t.nodebit) && (mask[j] & t.grainbit))
+            DEMSPH::RadialTallies::add_force(t, x[i], tag[i], fi);
+        }
     }
   }
+  for (auto &t : tallies.list) t.stamp = update->ntimestep;
   pvector[0] = nsub_total;
   pvector[1] = npair_total;
 }
@@ -733,6 +750,7 @@ void *PairGranularClump::extract(const char *str, int &dim)
   dim = 0;
   if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
   if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
+  if (strcmp(str, DEMSPH::RadialTallies::EXTRACT_KEY) == 0) return (void *) &tallies;
   // the mixed coefficients per type pair (ContactCoeffs **, [itype][jtype], after init_one)
   if (strcmp(str, "demsph:contact_coeffs") == 0) {
     dim = 2;

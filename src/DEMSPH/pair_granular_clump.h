@@ -16,6 +16,7 @@ PairStyle(granular/clump,PairGranularClump);
 #include "demsph_clump_geometry.h"
 #include "demsph_contact.h"
 #include "demsph_dtguard.h"
+#include "demsph_tally.h"
 #include "pair.h"
 
 namespace LAMMPS_NS {
@@ -54,6 +55,7 @@ class PairGranularClump : public Pair {
   double dtsafety;      // time step must be <= dtsafety * 2 sqrt(m_min / k_max)
   DEMSPH::ClumpGeometry geom{"Pair granular/clump"};
   DEMSPH::DtLimits dtlimits;    // mode = the dtcheck keyword
+  DEMSPH::RadialTallies tallies;    // sums for readers (compute triaxial), demsph_tally.h
 
   DEMSPH::ContactCoeffs **coeffs;    // per type pair (after mixing)
   double *onerad_dynamic, *onerad_frozen, *maxrad_dynamic, *maxrad_frozen;
