@@ -186,20 +186,25 @@ void ComputeTriaxial::contacts()
   }
 
   // escapes: grain centres beyond an end plane or outside the row radii (interpolated in z)
-  const double H = mem->height;
+  const double H = mem->height, zbot = mem->zbot, ztop = mem->ztop, xc = mem->xc, yc = mem->yc;
+  const double rows_per_z = (H > 0.0) ? (nrow - 1) / H : 0.0;
+  const double *rrow = mem->rrow.data();
+  double nesc = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    bool out = (x[i][2] < mem->zbot || x[i][2] > mem->ztop);
+    const double z = x[i][2];
+    bool out = (z < zbot || z > ztop);
     if (!out && H > 0.0) {
-      const double rf = (x[i][2] - mem->zbot) / H * (nrow - 1);
-      const int r0 = MIN(nrow - 2, MAX(0, (int) floor(rf)));
+      const double rf = (z - zbot) * rows_per_z;
+      const int r0 = MIN(nrow - 2, MAX(0, (int) rf));    // rf >= 0 here: (int) is floor
       const double w = MIN(1.0, MAX(0.0, rf - r0));
-      const double rc = (1.0 - w) * mem->rrow[r0] + w * mem->rrow[r0 + 1];
-      const double dx = x[i][0] - mem->xc, dy = x[i][1] - mem->yc;
-      out = sqrt(dx * dx + dy * dy) > rc;
+      const double rc = (1.0 - w) * rrow[r0] + w * rrow[r0 + 1];
+      const double dx = x[i][0] - xc, dy = x[i][1] - yc;
+      out = dx * dx + dy * dy > rc * rc;
     }
-    if (out) loc[2] += 1.0;
+    if (out) nesc += 1.0;
   }
+  loc[2] = nesc;
   MPI_Allreduce(loc, contact, 3, MPI_DOUBLE, MPI_SUM, world);
   contact_stamp = update->ntimestep;
 }

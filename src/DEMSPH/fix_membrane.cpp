@@ -829,6 +829,9 @@ void FixMembrane::restart(char *buf)
   auto *list = (double *) buf;
   const int nl = (int) list[0];
   if (!rest_follow && nl == st.nrow) ltrow.assign(list + 1, list + 1 + nl);
+  else if (nl > 0 && comm->me == 0)
+    utils::logmesg(lmp, "Fix membrane {}: the frozen ring rest lengths of the restart file are not used "
+                   "(the command says rest follow, or has another grid)\n", id);
 }
 
 double FixMembrane::memory_usage()

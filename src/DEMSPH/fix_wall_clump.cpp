@@ -522,6 +522,12 @@ void FixWallClump::restart(char *buf)
   if ((int) list[0] != nwall)
     error->all(FLERR, "Fix wall/clump {}: the restart file has {} walls, the command {}", id,
                (int) list[0], nwall);
+  // the walls' positions are state (as fix move's displacement): they continue from the
+  // file, and the log says so when they differ from the command's
+  for (int w = 0; w < nwall; w++)
+    if (comm->me == 0 && list[1 + w] != wall[w].pos)
+      utils::logmesg(lmp, "Fix wall/clump {}: wall {} at {} from the restart file (the command gives {})\n",
+                     id, w + 1, list[1 + w], wall[w].pos);
   wall[0].pos = list[1];
   wall[1].pos = list[2];
   // the servo goes on with its last velocity; fixed and velocity walls take the command's
