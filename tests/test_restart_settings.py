@@ -43,7 +43,7 @@ def test_wall_motion_comes_from_the_command_position_from_the_file(tmp_path):
     log2 = run_lmp(second, tmp_path)
     msg = next(line for line in log2.splitlines() if line.startswith("Fix wall/clump top: wall 1 at "))
     assert msg.endswith("from the restart file (the command gives 0.05)")
-    assert float(msg.split()[5]) == pytest.approx(z1, rel=1e-12)
+    assert float(msg.split()[6]) == pytest.approx(z1, rel=1e-12)
     rows = parse_thermo(log2)
     assert rows[0]["f_top[12]"] == pytest.approx(z1, rel=1e-15)
     assert rows[0]["f_top[13]"] == pytest.approx(0.02, rel=1e-15)
