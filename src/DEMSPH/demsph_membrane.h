@@ -78,19 +78,21 @@ namespace DEMSPH {
   }
 
   // triangle (a, b, c): adds a.(b x c) / 6 to vol and its area to area; returns the signed
-  // area of its projection on the xy plane
+  // area of its projection on the xy plane.  Coordinates by value: the grid loops of fix
+  // membrane call it per column and stay vectorised.
+  inline double membrane_triangle_xyz(double ax, double ay, double az, double bx, double by, double bz,
+                                      double cx, double cy, double cz, double &vol, double &area)
+  {
+    const double ux = bx - ax, uy = by - ay, uz = bz - az, wx = cx - ax, wy = cy - ay, wz = cz - az;
+    const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+    area += 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
+    vol += (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6.0;
+    return 0.5 * nz;
+  }
   inline double membrane_triangle(const double *a, const double *b, const double *c, double &vol,
                                   double &area)
   {
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const double nx = u[1] * w[2] - u[2] * w[1], ny = u[2] * w[0] - u[0] * w[2],
-                 nz = u[0] * w[1] - u[1] * w[0];
-    area += 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
-    const double bc[3] = {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2],
-                          b[0] * c[1] - b[1] * c[0]};
-    vol += (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]) / 6.0;
-    return 0.5 * nz;
+    return membrane_triangle_xyz(a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2], vol, area);
   }
 
   // contribution of the cell owned by node p = (r, c) (corners p, right pr, upper-right pd,

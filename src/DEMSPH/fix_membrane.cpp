@@ -641,8 +641,8 @@ DEMSPH_GRID_CLONES void FixMembrane::grid_pass(double p)
       }
     }
     if (up && own) {
-      // the cell p, right, upper right, up: triangles (p, pr, pd) and (p, pd, pu), the
-      // arithmetic of demsph_membrane.h (membrane_cell) written out for the vectoriser
+      // the cell p, right, upper right, up: triangles (p, pr, pd) and (p, pd, pu), as
+      // membrane_cell of demsph_membrane.h
 #pragma GCC ivdep
       for (int c = 0; c < ncol; c++) {
         const int g = b + c, gu = bu + c;
@@ -651,18 +651,8 @@ DEMSPH_GRID_CLONES void FixMembrane::grid_pass(double p)
         const double cx = X[gu + 1], cy = Y[gu + 1], cz = Z[gu + 1];   // upper right
         const double qx = X[gu], qy = Y[gu], qz = Z[gu];               // up
         double vol = 0.0, area = 0.0;
-        {
-          const double ux = bx - ax, uy = by - ay, uz = bz - az, wx = cx - ax, wy = cy - ay, wz = cz - az;
-          const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
-          area += 0.5 * sqrt(nx * nx + ny * ny + nz * nz);
-          vol += (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6.0;
-        }
-        {
-          const double ux = cx - ax, uy = cy - ay, uz = cz - az, wx = qx - ax, wy = qy - ay, wz = qz - az;
-          const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
-          area += 0.5 * sqrt(nx * nx + ny * ny + nz * nz);
-          vol += (ax * (cy * qz - cz * qy) + ay * (cz * qx - cx * qz) + az * (cx * qy - cy * qx)) / 6.0;
-        }
+        DEMSPH::membrane_triangle_xyz(ax, ay, az, bx, by, bz, cx, cy, cz, vol, area);
+        DEMSPH::membrane_triangle_xyz(ax, ay, az, cx, cy, cz, qx, qy, qz, vol, area);
         cvol[g] = vol;
         carea[g] = area;
       }
