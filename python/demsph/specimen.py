@@ -3,17 +3,20 @@
 make_specimen() places n two-sphere clumps at random (demsph.clumps.generate_clumps) in a
 cylinder of radius R (the inner face of the membrane) and height H0, at a reduced size
 (grown to full size in LAMMPS: radius expansion to the target porosity), and builds the
-membrane of fix membrane/wall:
+membrane of fix membrane:
 ncol x nrow particles of diameter dm on the cylinder of radius R + dm/2, in rows from the
 bottom platen (z = 0) to the top one (z = H0), columns counterclockwise about the axis
 (x = y = 0).  The membrane atoms get the IDs n+1 ... n+nrow*ncol in row-major order, the
-layout fix membrane/wall expects; rows and columns are about `spacing` apart.
+layout fix membrane ... grid NROW NCOL FIRST expects; rows and columns are about `spacing`
+apart.  The platens are two zplane walls of fix wall/clump (z = 0 and z = H0), the
+measurements compute triaxial (examples/triaxial_drained).
 
 write_specimen() writes a LAMMPS data file (atom_style sphere, type 1 grains, type 2
 membrane) with a Clumps section (membrane particles are single spheres: a = 0) and
-returns the fix membrane/wall arguments in a dict.  sph_particles() and
-write_sph_particles() add the pore fluid (type 3) and the ghost SPH boundary particles
-(type 4) of fix membrane/wall boundary, for read_data ... add append.
+returns the grid arguments of fix membrane (nrow, ncol, first) and the top wall position
+H0 in a dict.  sph_particles() and write_sph_particles() add the pore fluid (type 3) and
+the ghost SPH boundary particles (type 4) that fix membrane/boundary moves with the
+membrane and the end walls, for read_data ... add append.
 
 Command line:  python -m demsph.specimen --help
 """
@@ -96,7 +99,7 @@ def write_specimen(path, clumps, nodes, info, margin=1.5):
 
 
 def sph_particles(R, H0, dx, layers=3, zbot=0.0):
-    """Pore-fluid and ghost boundary particles of an SPH specimen (fix membrane/wall boundary).
+    """Pore-fluid and ghost boundary particles of an SPH specimen (fix membrane/boundary).
 
     Particles on concentric rings about the axis: ring j at radius (j + 1/2) dr with
     round(2 pi r / dx) points (dr = R / round(R / dx)), in planes (i + 1/2) dz apart
@@ -163,7 +166,13 @@ def write_sph_particles(path, fluid, vfluid, boundary, vboundary, rho0=1000.0, t
 
 
 def _parser():
-    p = argparse.ArgumentParser(prog="python -m demsph.specimen", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m demsph.specimen", description=__doc__.split("\n\n")[0],
+        epilog="The data file is for fix membrane (grid NROW NCOL FIRST, printed), two zplane walls "
+               "of fix wall/clump (the platens at z = 0 and z = H0) and compute triaxial; with --sph, "
+               "the boundary particles (type 4) are moved by fix membrane/boundary.  Prints the "
+               "specimen as JSON, the commands, and last the -var arguments of "
+               "examples/triaxial_drained/in.triaxial_drained.")
     p.add_argument("--n", type=int, default=200, help="number of clumps (200)")
     p.add_argument("--radius", type=float, default=12.5e-3, help="inner radius of the membrane (m)")
     p.add_argument("--diameter", type=float, default=4.5e-3, help="clump sphere diameter (m)")
@@ -191,6 +200,15 @@ def main(argv=None):
         nf, nb = write_sph_particles(a.sph_out, fl, vf, bd, vb)
         info.update(sph_out=a.sph_out, nfluid=nf, nboundary=nb)
     print(json.dumps(info))
+    print(f"# fix bot grains wall/clump ... zplane 0 NULL friction no\n"
+          f"# fix top grains wall/clump ... zplane NULL {info['H0']:.9g} friction no ...\n"
+          f"# fix mb memb membrane grid {info['nrow']} {info['ncol']} {info['first']} axis 0 0 "
+          f"pressure P kspring K walls bot top\n"
+          f"# compute tx grains triaxial membrane mb walls bot top")
+    if a.sph:
+        print(f"# read_data {a.sph_out} add append   (fluid type 3, boundary type 4; group bnd type 4)\n"
+              f"# fix mbnd bnd membrane/boundary membrane mb walls bot top")
+    print("# the -var arguments of examples/triaxial_drained/in.triaxial_drained:")
     print(f"lmp -var data {a.out} -var nrow {info['nrow']} -var ncol {info['ncol']} "
           f"-var first {info['first']} -var H0 {info['H0']:.9g} -var D {info['D']:.9g} "
           f"-var D0 {info['D_initial']:.9g}")

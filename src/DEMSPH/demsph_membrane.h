@@ -15,7 +15,7 @@
    Volume: the membrane centre surface (two triangles per cell) closed by the end planes
    (fans about the axis point), V_c = 1/6 sum a.(b x c); the specimen (inner face) volume
    is V = V_c - r_m A_lateral.  Used by fix membrane (fix_membrane.cpp) and read through
-   MembraneState by compute triaxial; the same formulas as fix membrane/wall.
+   MembraneState by compute triaxial; the formulas of the retired fix membrane/wall.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_DEMSPH_MEMBRANE_H

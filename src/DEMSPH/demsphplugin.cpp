@@ -13,7 +13,6 @@
 #include "fix_demsph_dtguard.h"
 #include "fix_membrane.h"
 #include "fix_membrane_boundary.h"
-#include "fix_membrane_wall.h"
 #include "fix_neigh_history_clump.h"
 #include "fix_nve_clump.h"
 #include "fix_sph_drag.h"
@@ -38,10 +37,6 @@ static Pair *sph_porous_creator(LAMMPS *lmp)
 static Fix *nve_clump_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixNVEClump(lmp, argc, argv);
-}
-static Fix *membrane_wall_creator(LAMMPS *lmp, int argc, char **argv)
-{
-  return new FixMembraneWall(lmp, argc, argv);
 }
 static Fix *membrane_creator(LAMMPS *lmp, int argc, char **argv)
 {
@@ -116,12 +111,6 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "sph/drag";
   plugin.info = "DEMSPH two-way solid-fluid drag (Ergun / Wen-Yu)";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &sph_drag_creator;
-  (*register_plugin)(&plugin, lmp);
-
-  plugin.style = "fix";
-  plugin.name = "membrane/wall";
-  plugin.info = "DEMSPH flexible membrane and platens of a triaxial specimen";
-  plugin.creator.v2 = (lammpsplugin_factory2 *) &membrane_wall_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "fix";
