@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# What fix membrane/wall boundary costs: the same fluid-filled membrane (2808 fluid, 5142
-# boundary, 1260 membrane atoms) run with and without the boundary keyword; the Modify time
-# difference per step against the Pair time.  Interleaved repeats, minimum times.
+# What fix membrane/boundary costs: the same fluid-filled membrane (2808 fluid, 5142
+# boundary, 1260 membrane atoms; fix membrane between two fix wall/clump planes) run with
+# and without the boundary fix; the Modify time difference per step against the Pair time.
+# Interleaved repeats, minimum times.
 # Usage: source build/env.sh; bash bench/boundary_cost.sh [repeats] [ranks]
 set -euo pipefail
 cd "$(dirname "$0")"

@@ -1,4 +1,7 @@
-"""fix membrane/wall: geometry, membrane forces, platen contact, bad input (doc/model.rst, section 5: boundaries).
+"""The triaxial specimen boundary, fix membrane + two zplane walls of fix wall/clump (the
+platens) + compute triaxial (the measurements): geometry, membrane forces, platen contact,
+bad input (doc/model.rst, section 5: boundaries).  Ported from the tests of the retired fix
+membrane/wall, which these styles replace: the same closed forms and tolerances.
 
 The triaxial tests of the quick specimen (consolidation, drained shearing, MPI, restart)
 are in test_triaxial.py."""
@@ -46,8 +49,13 @@ pair_style granular/clump
 pair_coeff * * file khalili2024.demsph grain membrane
 neigh_modify exclude type 2 2
 """
-FIX = ("fix mw memb membrane/wall grid 28 45 1 axis 0 0 pressure 50e3 kspring 3000 platens 0 0.048 "
-       "grains grains material khalili2024.demsph grain")
+# the platens: frictionless walls of the grain material (kn 5e6 N/m, no dashpot), bottom
+# fixed at z = 0, top at z = 0.048; FIX ends with the membrane's command (options are appended)
+WALLS = ("fix bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL friction no\n"
+         "fix top grains wall/clump file khalili2024.demsph grain zplane NULL 0.048 friction no\n")
+MEMB = "fix mb memb membrane grid 28 45 1 axis 0 0 pressure 50e3 kspring 3000 walls bot top"
+FIX = WALLS + MEMB
+CTX = "compute tx grains triaxial membrane mb walls bot top\n"
 
 
 def run_scene(tmp_path, body, grains=(), nprocs=1):
@@ -56,10 +64,12 @@ def run_scene(tmp_path, body, grains=(), nprocs=1):
 
 
 def thermo_last(log):
-    return [r for r in parse_thermo(log) if "f_mw[1]" in r][-1]
+    return [r for r in parse_thermo(log) if "c_tx[1]" in r][-1]
 
 
-OUT = "thermo_style custom step f_mw[1] f_mw[2] f_mw[10] f_mw[11] f_mw[14] f_mw[15] f_mw[13]\nthermo_modify format float %.15g\n"
+# V, H, top and bottom platen forces, escapes, porosity
+OUT = (CTX + "thermo_style custom step c_tx[1] c_tx[2] c_tx[14] c_tx[15] c_tx[10] c_tx[9]\n"
+       "thermo_modify format float %.15g\n")
 
 
 def polygon_cylinder(rc, n, h, rm):
@@ -73,12 +83,12 @@ def test_volume_of_the_undeformed_membrane(tmp_path):
     pi R_in^2 H (R_in = centre radius - particle radius) within 0.5 % (the 45-gon and the
     inner-face offset make 0.34 %), and the discrete prism value to 1e-12."""
     log = run_scene(tmp_path, FIX + "\n" + OUT + "run 0\n")
-    V = thermo_last(log)["f_mw[1]"]
+    V = thermo_last(log)["c_tx[1]"]
     cyl = np.pi * R_IN**2 * H
     print("V / cylinder:", V / cyl)
     assert V == pytest.approx(cyl, rel=5e-3)
     assert V == pytest.approx(polygon_cylinder(RC, NCOL, H, 0.5 * DM), rel=1e-12)
-    assert thermo_last(log)["f_mw[2]"] == pytest.approx(H, rel=1e-14)
+    assert thermo_last(log)["c_tx[2]"] == pytest.approx(H, rel=1e-14)
 
 
 def test_volume_of_a_barrel_shaped_membrane(tmp_path):
@@ -90,7 +100,7 @@ def test_volume_of_a_barrel_shaped_membrane(tmp_path):
     body = (f"variable bx atom x*(1+{alpha}*sin(PI*z/{H}))\nvariable by atom y*(1+{alpha}*sin(PI*z/{H}))\n"
             "set group memb x v_bx y v_by\n" + FIX + "\n" + OUT + "run 0\n")
     log = run_scene(tmp_path, body)
-    V = thermo_last(log)["f_mw[1]"]
+    V = thermo_last(log)["c_tx[1]"]
     z = np.linspace(0, H, 20001)
     r = RC * (1 + alpha * np.sin(np.pi * z / H)) - 0.5 * DM
     exact = np.pi * np.trapezoid(r * r, z) if hasattr(np, "trapezoid") else np.pi * np.trapz(r * r, z)
@@ -131,7 +141,8 @@ def test_pressure_force_on_the_undeformed_membrane(tmp_path):
 def test_platen_contact_normal_force(tmp_path, axis, nsph):
     """A clump (4.5 mm spheres, a = 0.45 mm) overlapping the bottom platen by 1e-5 m with
     its lowest sphere(s): force kn delta per sphere (kn = 5e6 N/m of the grain material,
-    frictionless, no dashpot), reported as the bottom platen force (output 11); vertical
+    frictionless, no dashpot), reported as the bottom platen force (compute triaxial 15,
+    and fix wall/clump's total normal force, output 7); vertical
     axis: one sphere touches, horizontal: two.  No torque for these symmetric cases."""
     a, R = 0.45e-3, 2.25e-3
     delta = 1e-5
@@ -140,10 +151,11 @@ def test_platen_contact_normal_force(tmp_path, axis, nsph):
     grains = [(0.0, 0.0, zc, 4.5e-3, a, ex, ey, ez)]
     body = ("set_clump grains material khalili2024.demsph grain\n" + FIX + "\n" + OUT +
             "run 0\nwrite_dump grains custom g.dump id fz tqx tqy modify format float %.17g\n")
-    log = run_scene(tmp_path, body, grains)
+    log = run_scene(tmp_path, body.replace("thermo_style custom step", "thermo_style custom step f_bot[7]"), grains)
     t = thermo_last(log)
-    assert t["f_mw[11]"] == pytest.approx(nsph * 5e6 * delta, rel=1e-9)
-    assert t["f_mw[10]"] == 0.0
+    assert t["c_tx[15]"] == pytest.approx(nsph * 5e6 * delta, rel=1e-9)
+    assert t["f_bot[7]"] == t["c_tx[15]"]
+    assert t["c_tx[14]"] == 0.0
     g = read_dump(tmp_path / "g.dump")
     assert g["fz"][0] == pytest.approx(nsph * 5e6 * delta, rel=1e-9)
     assert abs(g["tqx"][0]) < 1e-15 and abs(g["tqy"][0]) < 1e-15
@@ -168,19 +180,20 @@ def test_tilted_clump_on_the_platen_gets_the_torque(tmp_path):
 
 
 def test_escape_is_detected(tmp_path):
-    """A grain placed outside the membrane is counted (output 14) and warned about."""
+    """A grain placed outside the membrane is counted (compute triaxial output 10); the one
+    inside is not.  (fix membrane/wall also warned with the atom ID; compute triaxial only
+    counts.)"""
     grains = [(0.02, 0.0, 0.024, 4.5e-3, 0.0, 0, 0, 1), (0.0, 0.0, 0.024, 4.5e-3, 0.0, 0, 0, 1)]
     log = run_scene(tmp_path, FIX + "\n" + OUT + "run 0\n", grains)
-    assert thermo_last(log)["f_mw[14]"] == 1
-    assert "outside the membrane" in log
+    assert thermo_last(log)["c_tx[10]"] == 1
 
 
 def _membrane_dt_limit(log):
     """The membrane's stable time step as the code reports it: the fix's entry in the DEMSPH
-    time step guard's report at the run start ("fix ID membrane/wall membrane springs ...:
+    time step guard's report at the run start ("fix ID membrane membrane springs ...:
     value")."""
     import re
-    m = re.search(r"DEMSPH time step [^\n]*?fix \S+ membrane/wall membrane springs[^;\n]*: ([0-9.eE+-]+)", log)
+    m = re.search(r"DEMSPH time step [^\n]*?fix \S+ membrane membrane springs[^;\n]*: ([0-9.eE+-]+)", log)
     return float(m.group(1)) if m else None
 
 
@@ -189,7 +202,8 @@ def _free_membrane(tmp_path, dt, nsteps, check=""):
     conservative spring net with its axial pretension) between the platens, every node
     displaced at random by up to 1 um, integrated nsteps at dt.  Returns the kinetic energy
     of the nodes every nsteps/10 steps, or None if the net blew up (nodes flew off: the fix
-    loses its grid neighbours or LAMMPS its atoms)."""
+    loses its grid neighbours or LAMMPS its atoms).  The walls touch no grain (there are
+    none) and are not part of the check."""
     body = (f"pair_style granular/clump dtcheck no\npair_coeff * * file khalili2024.demsph grain membrane\n"
             + FIX.replace("pressure 50e3", "pressure 0") + f" {check}\n"
             "displace_atoms memb random 1e-6 1e-6 1e-6 4711\nfix im memb nve/clump\n"
@@ -241,33 +255,39 @@ def test_spring_time_step_limit_is_stable_and_not_far_from_the_true_one(tmp_path
     assert hot is None or hot[-1] > 1e6 * hot[1], "no blow-up at 2 x 2/omega_max: is the scene sensitive?"
 
 
+def _top(extra):
+    """FIX with the top wall's command extended."""
+    return FIX.replace("zplane NULL 0.048 friction no\n", f"zplane NULL 0.048 friction no {extra}\n")
+
+
+# the cases of fix membrane/wall's bad-input test, on the styles that now take the argument
+# (its grains GROUP and material FILE NAME keywords have no equivalent: the walls' group and
+# coefficients are those of fix wall/clump, whose own bad input is in test_wall_clump.py)
 BAD = [
-    ("fix mw memb membrane/wall axis 0 0 pressure 5e4 kspring 3000 platens 0 0.048 grains grains material khalili2024.demsph grain", "missing keyword grid"),
-    ("fix mw memb membrane/wall grid 28 45 1 pressure 5e4 kspring 3000 platens 0 0.048 grains grains material khalili2024.demsph grain", "missing keyword axis"),
-    ("fix mw memb membrane/wall grid 28 45 1 axis 0 0 kspring 3000 platens 0 0.048 grains grains material khalili2024.demsph grain", "missing keyword pressure"),
-    ("fix mw memb membrane/wall grid 28 45 1 axis 0 0 pressure 5e4 platens 0 0.048 grains grains material khalili2024.demsph grain", "missing keyword kspring"),
-    ("fix mw memb membrane/wall grid 28 45 1 axis 0 0 pressure 5e4 kspring 3000 grains grains material khalili2024.demsph grain", "missing keyword platens"),
-    ("fix mw memb membrane/wall grid 28 45 1 axis 0 0 pressure 5e4 kspring 3000 platens 0 0.048 material khalili2024.demsph grain", "missing keyword grains"),
-    ("fix mw memb membrane/wall grid 28 45 1 axis 0 0 pressure 5e4 kspring 3000 platens 0 0.048 grains grains", "missing keyword material"),
+    (WALLS + MEMB.replace("grid 28 45 1 ", ""), "missing keyword grid"),
+    (WALLS + MEMB.replace("axis 0 0 ", ""), "missing keyword axis"),
+    (WALLS + MEMB.replace("pressure 50e3 ", ""), "missing keyword pressure"),
+    (WALLS + MEMB.replace("kspring 3000 ", ""), "missing keyword kspring"),
+    (WALLS + MEMB.replace(" walls bot top", ""), "missing keyword walls"),
     (FIX.replace("grid 28 45 1", "grid 1 45 1"), "grid rows 1"),
     (FIX.replace("grid 28 45 1", "grid 28 3 1"), "grid columns 3"),
     (FIX.replace("kspring 3000", "kspring -1"), "kspring -1"),
     (FIX.replace("pressure 50e3", "pressure -5"), "pressure -5"),
-    (FIX.replace("platens 0 0.048", "platens 0.048 0"), "top must be above bottom"),
-    (FIX.replace("grains grains", "grains nosuch"), "group nosuch does not exist"),
-    (FIX.replace("material khalili2024.demsph grain", "material khalili2024.demsph granite"), "granite"),
-    (FIX + " top spin", "top spin"),
-    (FIX + " top servo 5e4 -1 0.1", "servo alpha -1"),
-    (FIX + " top servo 5e4 1.5 0.1", "servo alpha 1.5"),
+    (WALLS + MEMB.replace("walls bot top", "planes 0.048 0"), "ZTOP must be above ZBOT"),
+    (FIX.replace("walls bot top", "walls bot nosuch") + "\nrun 0", "fix nosuch does not exist"),
+    (FIX.replace("file khalili2024.demsph grain zplane NULL", "file khalili2024.demsph granite zplane NULL"), "granite"),
+    (_top("motion spin"), "motion spin"),
+    (_top("motion servo 5e4 -1 0.1 area 1e-3"), "ALPHA -1"),
+    (_top("motion servo 5e4 1.5 0.1 area 1e-3"), "ALPHA 1.5"),
     (FIX + " tension 0.7", "tension 0.7"),
     (FIX + " damping -2", "damping -2"),
     (FIX + " ends loose", "ends loose"),
     (FIX + " rest sometimes", "rest sometimes"),
-    (FIX + " colour red", "Unknown fix membrane/wall keyword colour"),
+    (FIX + " colour red", "Unknown fix membrane keyword colour"),
     (FIX.replace("grid 28 45 1", "grid 27 45 1") + "\nrun 0", "atoms break the grid"),
     (FIX.replace("grid 28 45 1", "grid 28 45 2") + "\nrun 0", "atoms break the grid"),
     (FIX.replace("pressure 50e3", "pressure v_nosuch") + "\nrun 0", "variable nosuch does not exist"),
-    (FIX.replace("fix mw memb", "fix mw grains") + "\nrun 0", "atoms break the grid"),
+    (FIX.replace("fix mb memb", "fix mb grains") + "\nrun 0", "atoms break the grid"),
 ]
 
 

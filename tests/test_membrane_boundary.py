@@ -1,6 +1,8 @@
-"""fix membrane/wall boundary: ghost SPH boundary particles on the membrane and the platens
-(doc/model.rst, section 5: they move with the membrane nodes and platens, carry their
-velocity, and enter the SPH sums, so that the fluid stays inside and feels the walls' motion).
+"""fix membrane/boundary: ghost SPH boundary particles on the membrane of fix membrane and on
+the platens, two zplane walls of fix wall/clump (doc/model.rst, section 5: they move with
+the membrane nodes and platens, carry their velocity, and enter the SPH sums, so that the
+fluid stays inside and feels the walls' motion).  Ported from the tests of the retired fix
+membrane/wall ... boundary GROUP: the same checks and tolerances.
 
 Scenes: the membrane grid of test_membrane.py (28 x 45 nodes, inner radius 12.5 mm, 48 mm
 high), filled with pore fluid and wrapped in boundary layers by demsph.specimen.sph_particles
@@ -38,8 +40,13 @@ pair_coeff * * solid none fluid boundary
 neighbor 0.5e-3 bin
 timestep 2e-5
 """
-FIX = ("fix mw memb membrane/wall grid 28 45 1 axis 0 0 pressure {p} kspring 3000 platens 0 0.048 "
-       "grains grains material khalili2024.demsph grain top velocity {vtop} boundary bnd")
+# bottom platen fixed, top one moving at vtop; the boundary fix keeps the ID mw of the old
+# fix, so f_mw[1..4] are the per-atom anchors (code, offsets) as before
+FIX = ("fix bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL friction no\n"
+       "fix top grains wall/clump file khalili2024.demsph grain zplane NULL 0.048 friction no "
+       "motion velocity {vtop}\n"
+       "fix mb memb membrane grid 28 45 1 axis 0 0 pressure {p} kspring 3000 walls bot top\n"
+       "fix mw bnd membrane/boundary membrane mb walls bot top")
 
 
 def scene(tmp_path, dx=3e-3, layers=2, h=3.9e-3, cut=14e-3, p=0, vtop=-0.05):
@@ -59,14 +66,14 @@ fix im memb nve
 fix if fluid nve
 dump d all custom {every} motion.*.dump id type x y z vx vy vz fx fy fz mass f_mw[1] f_mw[2] f_mw[3] f_mw[4]
 dump_modify d sort id format float %.17g
-thermo_style custom step f_mw[9]
+thermo_style custom step f_top[12]
 thermo_modify format float %.17g
 run {n}
 """
 
 
 def frame(nodes, k):
-    """(e_n, e_t, e_b) of grid node k from its ring and axial neighbours (as fix membrane/wall)."""
+    """(e_n, e_t, e_b) of grid node k from its ring and axial neighbours (as fix membrane/boundary)."""
     r, c = divmod(k, NCOL)
     node = lambda rr, cc: nodes[rr * NCOL + cc % NCOL]
     tt = node(r, c + 1) - node(r, c - 1)
@@ -177,11 +184,11 @@ fix if fluid nve
 fix im memb nve/clump damp 0.7
 variable rb atom d_demsph_rhobar
 compute rho fluid reduce ave v_rb
-thermo_style custom step f_mw[9] f_mw[1] c_rho
+thermo_style custom step f_top[12] c_rho
 thermo_modify format float %.15g
 thermo 100
 run 500
-fix_modify mw top velocity -0.15
+fix_modify top motion velocity -0.15
 dump d all custom 500 comp.*.dump id type x y z vx vy vz d_demsph_rhobar
 dump_modify d sort id format float %.17g
 run 500
@@ -215,10 +222,14 @@ def test_compressed_fluid_stays_inside_and_follows_the_platen(tmp_path):
     start = [r for r in rows if r["Step"] == 500][0]
     end = rows[-1]
     Hn = 0.048 - 0.15 * 1000 * 2e-5
-    assert end["f_mw[9]"] == pytest.approx(Hn, rel=1e-12)
-    vratio = start["f_mw[1]"] / end["f_mw[1]"]
-    assert vratio == pytest.approx(0.048 / Hn, rel=1e-6)    # the membrane keeps its radius
+    assert end["f_top[12]"] == pytest.approx(Hn, rel=1e-12)
     d = read_dump(tmp_path / "comp.1500.dump")
+    # the membrane keeps its radius (no pressure, the fluid does not push it), so the volume
+    # ratio is that of the heights (fix membrane/wall's volume output gave it to 1e-6; compute
+    # triaxial needs pair granular/clump, which this fluid-only scene has not)
+    mem = d["type"] == 2
+    assert np.hypot(d["x"][mem], d["y"][mem]) == pytest.approx(R_IN + 0.5 * DM, rel=1e-6)
+    vratio = 0.048 / Hn
     fl = d["type"] == 3
     assert fl.sum() == nf
     r = np.hypot(d["x"][fl], d["y"][fl])
@@ -237,20 +248,26 @@ def test_compressed_fluid_stays_inside_and_follows_the_platen(tmp_path):
 
 
 def test_without_fluid_the_fix_adds_nothing(tmp_path):
-    """A dry scene (no boundary keyword) has no per-atom output and no pre-force work:
-    f_mw as a per-atom array is refused."""
+    """A dry scene has no boundary fix, and fix membrane itself has no per-atom output (the
+    boundary anchors belong to fix membrane/boundary): f_mb as a per-atom array is refused.
+    (With fix membrane/wall this checked that its per-atom array existed only with the
+    boundary keyword.)"""
     write_scene(tmp_path / "scene.data")
     base = SCENE.split("read_data sph.data")[0].format(cut=6e-3, h=1e-3)
     dry = base + "group memb type 2\ngroup grains type 1\npair_style zero 1e-3\npair_coeff * *\n" + \
-        FIX.format(p=0, vtop=0).replace(" boundary bnd", "") + "\ndump d all custom 1 x.dump id f_mw[1]\nrun 0\n"
+        FIX.format(p=0, vtop=0).split("\nfix mw bnd")[0] + "\ndump d all custom 1 x.dump id f_mb[1]\nrun 0\n"
     with pytest.raises(RuntimeError) as exc:
         run_lmp(dry, tmp_path, 1)
     assert "does not calculate per-atom" in str(exc.value) or "per-atom" in str(exc.value)
 
 
 BAD = [
-    (lambda s: s.replace("boundary bnd", "boundary nosuch"), "group nosuch does not exist"),
-    (lambda s: s.replace("boundary bnd", "boundary memb"), "must differ from the membrane"),
+    (lambda s: s.replace("fix mw bnd", "fix mw nosuch"), "Could not find fix group ID nosuch"),
+    # the membrane nodes as boundary particles (their type made a boundary type, so that
+    # the type check passes)
+    (lambda s: s.replace("fix mw bnd", "fix mw memb").replace("solid none fluid boundary",
+                                                               "solid boundary fluid boundary"),
+     "atoms of group memb are membrane nodes"),
     (lambda s: s.replace("group bnd type 4", "group bnd type 3 4"), "type 3 is not a boundary type"),
     (lambda s: s + "fix ib bnd nve\n", "fix ib integrates"),
     (lambda s: s.replace("pair_style sph/porous h 0.0039 rho0 1000 c0 10 lambda 0.1 wall extrapolate pback 2000\n"

@@ -1,17 +1,24 @@
-"""fix membrane/boundary (issue 11): the ghost SPH boundary particles of fix membrane/wall as
-their own fix, reading fix membrane's shared state and the zplane walls of fix wall/clump.
+"""fix membrane/boundary (issue 11) against the retired fix membrane/wall ... boundary GROUP.
 
 The scene of tests/test_membrane_boundary.py (pore fluid and boundary particles in an empty
 membrane, its nodes given a bulging radial velocity 0.2 sin(pi z / H) m/s, the top end
-moving at -0.05 m/s) run (a) with fix membrane/wall ... boundary GROUP and (b) with fix
-wall/clump (bottom fixed, top at -0.05 m/s) + fix membrane + fix membrane/boundary: after 300
-steps of 2e-5 s every boundary atom has the same anchor, position and velocity (to round-off),
-on 1 and 2 ranks; and a restart in the middle continues identically."""
+moving at -0.05 m/s), run with fix wall/clump (bottom fixed, top at -0.05 m/s) + fix
+membrane + fix membrane/boundary: after 300 steps of 2e-5 s every boundary atom has the
+anchor, position and velocity that fix membrane/wall gave (to round-off), on 1 and 2 ranks;
+and a restart in the middle continues identically.
+
+fix membrane/wall has been deleted; its result is kept here as a fingerprint of its
+300-step dump of the boundary atoms (type 4), OLD_FIX_300 below: recorded with fix
+membrane/wall at git commit fdc97a8 (the build of that commit, 1 and 2 ranks gave the same
+digits), as sums over the boundary atoms of each column, of its square and of sin(ID) times
+it.  The tolerances are those of the per-atom comparison this test made while both fixes
+existed (anchors and offsets 1e-12, positions 1e-12 of the largest coordinate, velocities
+1e-11 of the largest), summed over the atoms."""
 import numpy as np
 import pytest
 
 from conftest import read_dump, run_lmp
-from test_membrane_boundary import FIX, MOVE, SCENE, write_scene, write_sph
+from test_membrane_boundary import MOVE, SCENE, write_scene, write_sph
 
 WALLS = ("fix bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL friction no\n"
          "fix top grains wall/clump file khalili2024.demsph grain zplane NULL 0.048 friction no "
@@ -19,20 +26,70 @@ WALLS = ("fix bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL 
          "fix mb memb membrane grid 28 45 1 axis 0 0 pressure 0 kspring 3000 walls bot top\n"
          "fix mw bnd membrane/boundary membrane mb walls bot top\n")
 
+# fix membrane/wall ... boundary bnd, git commit fdc97a8, motion.300.dump of this scene:
+# [sum, sum of squares, sum of sin(ID) x] over the boundary atoms
+OLD_FIX_300 = {
+    "n": 1508, "n_bottom": 234, "n_top": 234, "sum_code": 655178.0,
+    "f_mw[2]": [2.959769533779613, 0.0161953333538032, -0.00600295721007233],
+    "f_mw[3]": [1.9715132304476413e-15, 0.0004076973072276602, 0.002734321903624485],
+    "f_mw[4]": [-1.609823385706477e-15, 0.0002728395061728326, 0.002397138455034865],
+    "x": [-0.001004413114026964, 0.1841641176872132, 0.026370945686366734],
+    "y": [7.077671781985373e-16, 0.18413744285686087, 0.001210037559113919],
+    "z": [36.07843675923254, 1.4006100820892522, -0.04732277119069565],
+    "vx": [-0.16326261715475304, 7.808977665718504, 0.2828084489634536],
+    "vy": [-1.7634782523145986e-12, 7.772994570910268, -0.040598202085999124],
+    "vz": [-26.275168705783923, 1.2815220458227357, -0.002776852967934543],
+}
 
-def _move(new, every, n):
-    m = MOVE.format(every=every, n=n)
-    # fix membrane/wall's vector output (the volume) has no equivalent in the boundary fix
-    return m.replace("thermo_style custom step f_mw[9]", "thermo_style custom step") if new else m
+
+def fingerprint(d):
+    b = d["type"] == 4
+    w = np.sin(d["id"][b])
+    fp = {"n": int(b.sum()), "n_bottom": int((d["f_mw[1]"][b] == -1).sum()),
+          "n_top": int((d["f_mw[1]"][b] == -2).sum()), "sum_code": float(d["f_mw[1]"][b].sum())}
+    for k in ("f_mw[2]", "f_mw[3]", "f_mw[4]", "x", "y", "z", "vx", "vy", "vz"):
+        fp[k] = [float(d[k][b].sum()), float((d[k][b] ** 2).sum()), float((w * d[k][b]).sum())]
+    return fp, b
 
 
-def _scene(path, new):
+def _scene(path):
     path.mkdir(parents=True, exist_ok=True)
     write_scene(path / "scene.data")
     n = write_sph(path / "sph.data", 3e-3, 2)
-    body = SCENE.format(cut=14e-3, h=3.9e-3)
-    body += (WALLS if new else FIX.format(p=0, vtop=-0.05) + "\n")
-    return body, n
+    return SCENE.format(cut=14e-3, h=3.9e-3) + WALLS, n
+
+
+def _compare_with_old_fix(d):
+    """The fingerprint of dump d against OLD_FIX_300: counts and anchor codes exactly,
+    each sum within N x (the per-atom tolerance) x (the scale of the column)."""
+    fp, b = fingerprint(d)
+    for k in ("n", "n_bottom", "n_top", "sum_code"):
+        assert fp[k] == OLD_FIX_300[k], k
+    n = fp["n"]
+    vscale = max(np.abs(d[k][b]).max() for k in ("vx", "vy", "vz"))
+    for k in ("f_mw[2]", "f_mw[3]", "f_mw[4]", "x", "y", "z", "vx", "vy", "vz"):
+        if k.startswith("f_mw"):
+            tol, scale = 1e-12, 1.0
+        elif k in "xyz":
+            tol, scale = 1e-12, max(np.abs(d[k][b]).max(), 1e-3)
+        else:
+            tol, scale = 1e-11, vscale
+        mx = np.abs(d[k][b]).max()
+        for got, want, atol in zip(fp[k], OLD_FIX_300[k], (n * tol * scale, 2 * n * mx * tol * scale,
+                                                          n * tol * scale)):
+            assert got == pytest.approx(want, rel=0, abs=atol), (k, got, want)
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_same_motion_as_fix_membrane_wall_boundary(tmp_path, nprocs):
+    body, (nf, nb) = _scene(tmp_path)
+    run_lmp(body + MOVE.format(every=300, n=300), tmp_path, nprocs)
+    d0 = read_dump(tmp_path / "motion.0.dump")
+    d = read_dump(tmp_path / "motion.300.dump")
+    assert (d["type"] == 4).sum() == nb > 1000
+    # the membrane moved (1.4 mm of bulge) and the top end by -0.3 mm
+    assert np.abs(d["x"] - d0["x"]).max() > 1e-3
+    _compare_with_old_fix(d)
 
 
 def _compare(a, b, tol):
@@ -42,31 +99,14 @@ def _compare(a, b, tol):
     for k in ("x", "y", "z"):
         scale = max(np.abs(a[k][bnd]).max(), 1e-3)
         np.testing.assert_allclose(b[k][bnd], a[k][bnd], rtol=0, atol=tol * scale, err_msg=k)
-    # velocities: the nodes' own forces come from two implementations of the same springs,
-    # equal to round-off (measured 6e-14 m/s of velocities up to 0.2 m/s)
     vscale = max(np.abs(a[k][bnd]).max() for k in ("vx", "vy", "vz"))
     for k in ("vx", "vy", "vz"):
         np.testing.assert_allclose(b[k][bnd], a[k][bnd], rtol=0, atol=1e-11 * vscale, err_msg=k)
 
 
-@pytest.mark.parametrize("nprocs", [1, 2])
-def test_same_motion_as_fix_membrane_wall_boundary(tmp_path, nprocs):
-    body, (nf, nb) = _scene(tmp_path / "old", False)
-    run_lmp(body + MOVE.format(every=300, n=300), tmp_path / "old", nprocs)
-    body, _ = _scene(tmp_path / "new", True)
-    run_lmp(body + _move(True, 300, 300), tmp_path / "new", nprocs)
-    a = read_dump(tmp_path / "old" / "motion.300.dump")
-    b = read_dump(tmp_path / "new" / "motion.300.dump")
-    assert (a["type"] == 4).sum() == nb > 1000
-    # the membrane moved (1.4 mm of bulge) and the top end by -0.3 mm
-    a0 = read_dump(tmp_path / "old" / "motion.0.dump")
-    assert np.abs(a["x"] - a0["x"]).max() > 1e-3
-    _compare(a, b, 1e-12)
-
-
 def test_restart_continues_identically(tmp_path):
-    body, _ = _scene(tmp_path, True)
-    run_lmp(body + _move(True, 100, 100) + "write_restart half.restart\nrun 100\n", tmp_path, 2)
+    body, _ = _scene(tmp_path)
+    run_lmp(body + MOVE.format(every=100, n=100) + "write_restart half.restart\nrun 100\n", tmp_path, 2)
     ref = read_dump(tmp_path / "motion.200.dump")
     cont = r"""
 units si
@@ -99,7 +139,7 @@ BAD = [("membrane nosuch", "fix nosuch does not exist"),
 
 @pytest.mark.parametrize("args,msg", BAD)
 def test_bad_input(tmp_path, args, msg):
-    body, _ = _scene(tmp_path, True)
+    body, _ = _scene(tmp_path)
     body = body.replace("fix mw bnd membrane/boundary membrane mb walls bot top\n",
                         f"fix mw bnd membrane/boundary {args}\n")
     with pytest.raises(RuntimeError) as err:

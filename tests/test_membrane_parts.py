@@ -1,12 +1,16 @@
-"""fix membrane + fix wall/clump + compute triaxial (the parts of issue 11) against fix
-membrane/wall and against closed forms (doc/fix_membrane.rst, doc/compute_triaxial.rst).
+"""fix membrane + fix wall/clump + compute triaxial (the parts of issue 11) against the
+retired fix membrane/wall and against closed forms (doc/fix_membrane.rst,
+doc/compute_triaxial.rst).
 
 Equivalence: the quick specimen of tests/test_triaxial.py (demsph.specimen, 200 clumps) with
 the clumps set to 3.6 mm (overlapping: the grains push on the membrane and the platens from
 the first step), confining pressure 50 kPa, top platen servo-controlled to 50 kPa, run
 (a) with fix membrane/wall and (b) with fix membrane + two frictionless zplane walls of fix
 wall/clump (bottom fixed, top servo with the area V/H of compute triaxial) + compute
-triaxial.  The physics is the same (frictionless platens of the grain material without
+triaxial.  fix membrane/wall has been deleted: run (a) is kept as its thermo output, OLD
+below (the command OLD_COMMAND, recorded with the build of git commit fdc97a8, 1 rank,
+thermo format %.17g), and run (b) is compared with it at the tolerances the test had while
+both fixes existed.  The physics is the same (frictionless platens of the grain material without
 dashpot, the same servo law, area and feed-forward), so the runs agree to round-off,
 which the chaotic grains amplify (measured over 400 steps: V 2e-10, H 0, sigma_r 2e-6
 relative).  The grains are undamped here: Cundall damping uses the sign of each velocity
@@ -41,8 +45,8 @@ neigh_modify exclude type 2 2
 timestep 2e-6
 """
 MEM = "pressure 50e3 kspring 3000 tension 0.1 damping 10"
-OLD = (f"fix mw memb membrane/wall grid ${{nrow}} ${{ncol}} ${{first}} axis 0 0 {MEM} platens 0 ${{H0}} "
-       "grains grains material khalili2024.demsph grain top servo 50e3 0.5 0.05\n")
+OLD_COMMAND = (f"fix mw memb membrane/wall grid ${{nrow}} ${{ncol}} ${{first}} axis 0 0 {MEM} platens 0 ${{H0}} "
+               "grains grains material khalili2024.demsph grain top servo 50e3 0.5 0.05\n")
 NEW = ("fix bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL friction no\n"
        "fix top grains wall/clump file khalili2024.demsph grain zplane NULL ${H0} friction no "
        "motion servo 50e3 0.5 0.05 area v_A\n"
@@ -51,7 +55,16 @@ NEW = ("fix bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL fr
        "variable A equal c_tx\n")
 INTEG = "fix ig grains nve/clump damp 0.0\nfix im memb nve/clump damp 0.7\n"
 FMT = "thermo_modify format float %.17g\nthermo 100\n"
-OUT_OLD = "thermo_style custom step f_mw[1] f_mw[2] f_mw[5] f_mw[12] f_mw[16] f_mw[10] f_mw[9]\n" + FMT
+# run (a): HEAD + OLD_COMMAND + INTEG + "thermo_style custom step f_mw[1] f_mw[2] f_mw[5]
+# f_mw[12] f_mw[16] ..." + FMT + "run 400" with fix membrane/wall (git commit fdc97a8): V, H,
+# sigma1, radial stress from the contacts (rows 1 .. NROW-2) and over the middle half
+OLD = [
+    {"Step": 0.0, "f_mw[1]": 2.3672984891744016e-05, "f_mw[2]": 0.048450461538461526, "f_mw[5]": 2538553.7066625366, "f_mw[12]": 655037.8697928651, "f_mw[16]": 672305.5749591542},
+    {"Step": 100.0, "f_mw[1]": 2.387262721106281e-05, "f_mw[2]": 0.04845606153846169, "f_mw[5]": 366947.42409986805, "f_mw[12]": 544231.2511849062, "f_mw[16]": 296317.1168332462},
+    {"Step": 200.0, "f_mw[1]": 2.3972835505329585e-05, "f_mw[2]": 0.048455261538461664, "f_mw[5]": 0.0, "f_mw[12]": 364661.2375450188, "f_mw[16]": 200368.8345336494},
+    {"Step": 300.0, "f_mw[1]": 2.3992391072601477e-05, "f_mw[2]": 0.04845226153846158, "f_mw[5]": 0.0, "f_mw[12]": 104626.73878556931, "f_mw[16]": 194308.79887496016},
+    {"Step": 400.0, "f_mw[1]": 2.397901748882901e-05, "f_mw[2]": 0.04844846153846147, "f_mw[5]": 0.0, "f_mw[12]": 36378.936175172625, "f_mw[16]": 0.0},
+]
 OUT_NEW = ("thermo_style custom step c_tx c_tx[1] c_tx[2] c_tx[5] c_tx[6] c_tx[12] c_tx[14] f_top[15] "
            "c_tx[7] c_tx[8] c_tx[10] c_tx[11] c_tx[3] c_tx[4]\n" + FMT)
 
@@ -78,17 +91,19 @@ def rows(log, key):
 
 @pytest.fixture(scope="module")
 def pair_of_runs(specimen, tmp_path_factory):
-    a = run(specimen, tmp_path_factory.mktemp("a"), OLD + INTEG + OUT_OLD + "run 400\n")
     b = run(specimen, tmp_path_factory.mktemp("b"), NEW + INTEG + OUT_NEW + "run 400\n")
-    return rows(a, "f_mw[1]"), rows(b, "c_tx[1]")
+    return OLD, rows(b, "c_tx[1]")
 
 
 def test_parts_agree_with_membrane_wall(pair_of_runs):
     """Volume, height, sigma1, radial stress from the contacts (all rows and middle half),
-    p' = (sigma1 + 2 sigma_r)/3, over 400 steps of consolidation."""
+    p' = (sigma1 + 2 sigma_r)/3, over 400 steps of consolidation, against fix membrane/wall's
+    recorded output OLD (measured while both fixes existed: V 2e-10, H 0, sigma_r 2e-6
+    relative)."""
     ra, rb = pair_of_runs
     assert len(ra) == len(rb) == 5
     for a, b in zip(ra, rb):
+        assert int(a["Step"]) == int(b["Step"])
         print(int(a["Step"]), [f"{(b[kb] - a[ka]) / max(abs(a[ka]), 1e-300):.1e}" for ka, kb in
                                (("f_mw[1]", "c_tx[1]"), ("f_mw[5]", "c_tx[5]"), ("f_mw[12]", "c_tx[6]"))])
         assert b["c_tx[1]"] == pytest.approx(a["f_mw[1]"], rel=1e-8)
