@@ -246,6 +246,19 @@ def test_escapes_are_counted(tmp_path):
     assert rows(log, "c_tx[1]")[-1]["c_tx[10]"] == 2
 
 
+def test_escapes_follow_a_membrane_off_the_axis(tmp_path):
+    """The membrane shifted 3 mm off the axis (as the cross-sections of a specimen shearing
+    along a band do): a grain 2.5 mm inside the membrane on the +x side (0.5 mm farther from
+    the axis than the membrane's radius) is not an escape; one 1 mm outside on the -x side
+    is.  Criterion (doc/compute_triaxial.rst): outside the circle with the row polygon's
+    area about its centroid."""
+    s = 3e-3
+    g = [(s + RC - 2.5e-3, 0.0, 0.024, 4.5e-3, 0.45e-3, 0, 0, 1),    # inside, beyond RC from the axis
+         (s - RC - 1e-3, 0.0, 0.024, 4.5e-3, 0.45e-3, 0, 0, 1)]      # outside
+    log = scene(tmp_path, f"displace_atoms memb move {s} 0 0\n" + FIXMB.format(p=50e3) + CTX + "run 0\n", grains=g)
+    assert rows(log, "c_tx[1]")[-1]["c_tx[10]"] == 1
+
+
 def test_area_variable_drives_the_servo(tmp_path):
     """fix wall/clump area v_name: a clump pressing on the top wall by delta = 1e-5 m gives
     the stress output kn delta / A with A from the equal-style variable (and, changing the
@@ -284,6 +297,9 @@ def test_area_variable_drives_the_servo(tmp_path):
      "compute tx grains triaxial membrane mb walls bot top reference 0 1", "reference V0 0"),
     ("fix w grains wall/clump file khalili2024.demsph grain zplane NULL 0.03 motion servo 1e3 0.5 0.01 "
      "area v_nope\nrun 0", "variable nope does not exist"),
+    # an error, not the hang of LAMMPS 4Feb2025's Compute::modify_params on a style keyword
+    ("compute tx grains triaxial membrane mb walls bot top\ncompute_modify tx reference",
+     "does not support compute_modify reference"),
 ])
 def test_bad_input_names_the_argument(tmp_path, line, msg):
     write_scene(tmp_path / "scene.data")

@@ -307,20 +307,20 @@ def local_escapes(dump, nrow, ncol, first):
 def test_no_grain_escapes_up_to_15_percent_axial_strain(runs):
     """No grain gets through the membrane or past a platen up to 15 % axial strain, checked
     at the end against the membrane cell each grain lies in (local_escapes; the criterion of
-    fix membrane/wall, whose count this test required to be 0 at every output).  Compute
-    triaxial's count (column 10 of the output) compares the centre with the mean radius of
-    the rows about the fixed axis: once a dense specimen shears along a band its
-    cross-sections shift off the axis (1.9 mm in the example) and grains inside the membrane
-    are counted (the example counted 2 from 9 % axial strain, each 2.5 mm inside the
-    membrane).  Here its last value must be what that criterion gives for the final state."""
+    fix membrane/wall, whose count this test required to be 0 at every output), and compute
+    triaxial's count (column 10 of the output: outside the circle of the row polygon's area
+    about its centroid) is 0 at every output.  Its first criterion (the mean radius of the
+    rows about the fixed axis) counted grains inside the membrane once a dense specimen
+    sheared along a band and its cross-sections shifted off the axis (1.9 mm in the example,
+    2 grains from 9 % axial strain, each 2.5 mm inside the membrane); that count is printed."""
     for name, r in runs.items():
         tx, info = r["tx"], r["info"]
         assert tx[-1, 1] > 0.145
         local, rowmean = local_escapes(r["dir"] / "final.dump", info["nrow"], info["ncol"], info["first"])
-        print(name, "escapes: local", local, "beyond the rows' mean radius", rowmean,
-              "compute triaxial at the end", tx[-1, 9])
+        print(name, "escapes: local", local, "beyond the rows' mean radius about the axis", rowmean,
+              "compute triaxial, max over the run", tx[:, 9].max())
         assert local == 0
-        assert rowmean == tx[-1, 9]
+        assert tx[:, 9].max() == 0
 
 
 def test_dense_specimen_peaks_softens_and_dilates(runs):

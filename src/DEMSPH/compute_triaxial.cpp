@@ -91,16 +91,6 @@ ComputeTriaxial::~ComputeTriaxial()
   memory->destroy(vector);
 }
 
-int ComputeTriaxial::modify_param(int narg, char **arg)
-{
-  if (strcmp(arg[0], "reference") == 0) {
-    (void) narg;
-    ref_set = 0;    // taken again at the next invocation
-    return 1;
-  }
-  return 0;
-}
-
 /* ---------------------------------------------------------------------- */
 
 void ComputeTriaxial::init()
@@ -185,10 +175,18 @@ void ComputeTriaxial::contacts()
     loc[1] += t.sum[1];
   }
 
-  // escapes: grain centres beyond an end plane or outside the row radii (interpolated in z)
-  const double H = mem->height, zbot = mem->zbot, ztop = mem->ztop, xc = mem->xc, yc = mem->yc;
+  // escapes: grain centres beyond an end plane or outside the membrane at their angle and
+  // height: farther from the axis than the mean radius of the four nodes of the grid cell
+  // they lie in (the nodes are on this rank or its ghosts for any grain near the membrane);
+  // a grain whose cell is not here is far from the membrane: inside or outside the circle
+  // with the row polygons' area about their centroid (linear between rows)
+  const double H = mem->height, zbot = mem->zbot, ztop = mem->ztop, xa = mem->xc, ya = mem->yc;
   const double rows_per_z = (H > 0.0) ? (nrow - 1) / H : 0.0;
-  const double *rrow = mem->rrow.data();
+  const double *arow = mem->arow.data(), *xrow = mem->xrow.data(), *yrow = mem->yrow.data();
+  const double *th0 = mem->th0.data();
+  const int ncol = mem->ncol;
+  const double cols_per_rad = ncol / (2.0 * M_PI);
+  const tagint first = (tagint) mem->first;
   double nesc = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -197,10 +195,29 @@ void ComputeTriaxial::contacts()
     if (!out && H > 0.0) {
       const double rf = (z - zbot) * rows_per_z;
       const int r0 = MIN(nrow - 2, MAX(0, (int) rf));    // rf >= 0 here: (int) is floor
-      const double w = MIN(1.0, MAX(0.0, rf - r0));
-      const double rc = (1.0 - w) * rrow[r0] + w * rrow[r0 + 1];
-      const double dx = x[i][0] - xc, dy = x[i][1] - yc;
-      out = dx * dx + dy * dy > rc * rc;
+      const double px = x[i][0] - xa, py = x[i][1] - ya;
+      double u = (atan2(py, px) - th0[r0]) * cols_per_rad;
+      u -= ncol * floor(u / ncol);
+      const int c0 = MIN(ncol - 1, (int) u), c1 = (c0 + 1) % ncol;
+      const tagint t[4] = {first + (tagint) r0 * ncol + c0, first + (tagint) r0 * ncol + c1,
+                           first + (tagint) (r0 + 1) * ncol + c0, first + (tagint) (r0 + 1) * ncol + c1};
+      double rl = 0.0;
+      bool here = true;
+      for (int q = 0; q < 4 && here; q++) {
+        const int j = atom->map(t[q]);
+        if (j < 0) here = false;
+        else rl += 0.25 * sqrt((x[j][0] - xa) * (x[j][0] - xa) + (x[j][1] - ya) * (x[j][1] - ya));
+      }
+      if (here) {
+        out = px * px + py * py > rl * rl;
+      } else {
+        const double w = MIN(1.0, MAX(0.0, rf - r0));
+        const double a = (1.0 - w) * arow[r0] + w * arow[r0 + 1];
+        const double cx = (1.0 - w) * xrow[r0] + w * xrow[r0 + 1];
+        const double cy = (1.0 - w) * yrow[r0] + w * yrow[r0 + 1];
+        const double dx = x[i][0] - cx, dy = x[i][1] - cy;
+        out = M_PI * (dx * dx + dy * dy) > a;    // outside the circle of area a
+      }
     }
     if (out) nesc += 1.0;
   }

@@ -35,7 +35,8 @@ class ComputeTriaxial : public Compute {
   void init() override;
   double compute_scalar() override;
   void compute_vector() override;
-  int modify_param(int, char **) override;
+  // no modify_param: Compute::modify_params of LAMMPS 4Feb2025 does not advance past a
+  // keyword a style accepts (compute_modify would hang); uncompute + compute retakes the reference
 
  protected:
   std::string mem_id, wall_id[2];

@@ -139,6 +139,9 @@ namespace DEMSPH {
     std::vector<double> axial;    // mean distance of rows r and r + 1
     std::vector<double> rrow;     // mean distance of the row's nodes from the axis
     std::vector<double> zrow;     // mean z of each row
+    std::vector<double> arow;     // area enclosed by the row polygon (node centres)
+    std::vector<double> xrow, yrow;    // centroid of the row polygon
+    std::vector<double> th0;      // angle about the axis of the row's column 0
     // per node, in grid order: slot(tag) = row width + col + 1; valid for the nodes this
     // rank owns (of the step of stamp)
     int width = 0;              // ncol + 2

@@ -1,7 +1,7 @@
 /* ----------------------------------------------------------------------
    DEMSPH package for LAMMPS: fix membrane (see doc/fix_membrane.rst)
 
-   The laws are those of demsph_membrane.h (the same formulas as fix membrane/wall).  Per
+   The laws are those of demsph_membrane.h.  Per
    step:
      post_integrate  the end planes are read from the wall fixes (or stay at fixed z) and the
                      end rows are pinned to them (z, v_z; clamped: also v_x = v_y = 0)
@@ -9,7 +9,7 @@
                      communication): per local node its neighbours, normal, tributary and
                      inner-face areas; per row the ring spacing, the axial distance, the mean
                      radius and height; the volume, lateral area, top cross-section: one
-                     MPI_Allreduce of 4 nrow + 5 doubles (the only one per step)
+                     MPI_Allreduce of 8 nrow + 5 doubles (the only one per step)
      post_force      F_i = -p A_i (r_i - r_m)/r_i n_i - c (v_i - <v_nbr>) + sum springs;
                      end rows: F_z = 0 (clamped: F = 0)
 ------------------------------------------------------------------------- */
@@ -267,7 +267,7 @@ void FixMembrane::init()
   double mall;
   MPI_Allreduce(&mmin, &mall, 1, MPI_DOUBLE, MPI_MIN, world);
 
-  // the spring net (as fix membrane/wall): omega_max = 2 sqrt(2 k / m), factor 2 of safety;
+  // the spring net: omega_max = 2 sqrt(2 k / m), factor 2 of safety;
   // the explicit relative dashpot: c dt / m < 2, factor 2 for the mean
   dt_limit = 0.5 / sqrt(2.0 * kspring / mall);
   if (cdamp > 0.0) dt_limit = MIN(dt_limit, 0.5 * mall / cdamp);
@@ -354,7 +354,7 @@ void FixMembrane::setup(int vflag)
 void FixMembrane::update_state()
 {
   const int nrow = st.nrow, ncol = st.ncol;
-  const int n = 4 * nrow + 5;
+  const int n = 8 * nrow + 5;
   if ((int) sums.size() != n) sums.resize(n);
   locsums.assign(n, 0.0);
   const double p = current_pressure();
@@ -369,11 +369,21 @@ void FixMembrane::update_state()
   st.axial.resize(nrow);
   st.rrow.resize(nrow);
   st.zrow.resize(nrow);
+  st.arow.resize(nrow);
+  st.xrow.resize(nrow);
+  st.yrow.resize(nrow);
+  st.th0.resize(nrow);
   for (int r = 0; r < nrow; r++) {
     st.ring[r] = DEMSPH::membrane_ring_spacing(sums[r], ncol);
     st.axial[r] = (r + 1 < nrow) ? sums[nrow + r] / ncol : 0.0;
     st.rrow[r] = sums[2 * nrow + r] / ncol;
     st.zrow[r] = sums[3 * nrow + r] / ncol;
+    // the row polygon (shoelace about the axis): area and centroid
+    const double *q = &sums[4 * nrow + 5 + 3 * r];
+    st.arow[r] = 0.5 * q[0];
+    st.xrow[r] = st.xc + ((q[0] != 0.0) ? q[1] / (3.0 * q[0]) : 0.0);
+    st.yrow[r] = st.yc + ((q[0] != 0.0) ? q[2] / (3.0 * q[0]) : 0.0);
+    st.th0[r] = sums[7 * nrow + 5 + r];
   }
   st.lateral = sums[4 * nrow + 1];
   st.volume = sums[4 * nrow] - st.rm * st.lateral;
@@ -679,14 +689,25 @@ void FixMembrane::local_sums(double *ls)
   const int *os = own_sorted.data();
   int q = 0;
   while (q < n) {
-    const int r = os[q] / W, gend = (r + 1) * W;
+    const int r = os[q] / W, gend = (r + 1) * W, g0 = r * W + 1;
+    const bool col0 = os[q] == g0;    // the row's column 0 is owned here (the slots are sorted)
     const bool rows = r > 0 && r < nrow - 1, mid = 4 * r >= nrow && 4 * r < 3 * nrow, up = r + 1 < nrow;
     double sring = ls[r], saxial = ls[nrow + r], srad = ls[2 * nrow + r], sz = ls[3 * nrow + r];
+    double *poly = ls + 4 * nrow + 5 + 3 * r;
+    double s0 = poly[0], s1 = poly[1], s2 = poly[2];
     for (; q < n && os[q] < gend; q++) {
       const int g = os[q];
       sring += Lr[g];
       srad += rad[g];
       sz += gz[g];
+      {
+        // shoelace term of the edge to the right neighbour, about the axis
+        const double x0 = gx[g] - st.xc, y0 = gy[g] - st.yc, x1 = gx[g + 1] - st.xc, y1 = gy[g + 1] - st.yc;
+        const double cr = x0 * y1 - x1 * y0;
+        s0 += cr;
+        s1 += (x0 + x1) * cr;
+        s2 += (y0 + y1) * cr;
+      }
       if (rows) arad += arp[g];
       if (mid) arad_mid += arp[g];
       if (up) {
@@ -704,6 +725,11 @@ void FixMembrane::local_sums(double *ls)
     ls[nrow + r] = saxial;
     ls[2 * nrow + r] = srad;
     ls[3 * nrow + r] = sz;
+    poly[0] = s0;
+    poly[1] = s1;
+    poly[2] = s2;
+    // the angle of column 0 about the axis (from its owner alone)
+    if (col0) ls[7 * nrow + 5 + r] = atan2(gy[g0] - st.yc, gx[g0] - st.xc);
   }
   ls[4 * nrow] = vol;
   ls[4 * nrow + 1] = alat;
