@@ -187,6 +187,26 @@ void ComputeTriaxial::contacts()
   const int ncol = mem->ncol;
   const double cols_per_rad = ncol / (2.0 * M_PI);
   const tagint first = (tagint) mem->first;
+  // per row the smallest squared distance from the axis of its nodes on this rank (local
+  // and ghost): a grain closer to the axis than all of them is inside its cell (whose mean
+  // radius is not smaller), without the cell lookup; 0 for a row with no node here
+  r2min.assign(nrow, -1.0);
+  const int nall = nlocal + atom->nghost;
+  const tagint *tag = atom->tag;
+  const long long nnode = (long long) nrow * ncol;
+  if ((long long) rowtab.size() != nnode) {
+    rowtab.resize(nnode);    // row of grid node k (a table: no division per atom)
+    for (long long k = 0; k < nnode; k++) rowtab[k] = (int) (k / ncol);
+  }
+  for (int j = 0; j < nall; j++) {
+    if (!(mask[j] & mem->groupbit)) continue;
+    const long long k = (long long) tag[j] - mem->first;
+    if (k < 0 || k >= nnode) continue;
+    const int r = rowtab[k];
+    const double dx = x[j][0] - xa, dy = x[j][1] - ya, r2 = dx * dx + dy * dy;
+    if (r2min[r] < 0.0 || r2 < r2min[r]) r2min[r] = r2;
+  }
+  for (double &v : r2min) v = MAX(v, 0.0);
   double nesc = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -196,6 +216,7 @@ void ComputeTriaxial::contacts()
       const double rf = (z - zbot) * rows_per_z;
       const int r0 = MIN(nrow - 2, MAX(0, (int) rf));    // rf >= 0 here: (int) is floor
       const double px = x[i][0] - xa, py = x[i][1] - ya;
+      if (px * px + py * py < MIN(r2min[r0], r2min[r0 + 1])) continue;    // inside
       double u = (atan2(py, px) - th0[r0]) * cols_per_rad;
       u -= ncol * floor(u / ncol);
       const int c0 = MIN(ncol - 1, (int) u), c1 = (c0 + 1) % ncol;

@@ -50,6 +50,8 @@ class ComputeTriaxial : public Compute {
   double grain_volume;
   double contact[3];          // radial force sums (all, middle half), escapes
   bigint contact_stamp;
+  std::vector<double> r2min;    // work array of contacts(): per row, squared node radius
+  std::vector<int> rowtab;      // row of each grid node
   DEMSPH::ClumpGeometry geom{"Compute triaxial"};
 
   void contacts();
