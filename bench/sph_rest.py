@@ -1,0 +1,290 @@
+#!/usr/bin/env python3
+"""Fluid at rest with pair sph/porous (issue 12): a pure-fluid column and fluid over random beds.
+
+  python bench/sph_rest.py column [--pair-extra "..."] [--steps N] [--wall extrapolate|summation]
+  python bench/sph_rest.py bed    [--seed S] [--eps E] [--clumps] [--pair-extra "..."]
+
+column: pure water between walls 2h thick (wall extrapolate) or 4h (summation), dx = 1 mm,
+        h = 2 dx, c0 = 10 m/s, masses from the hydrostatic Tait density (p = pback at the
+        top); damped for 1000 steps, then free.  Prints the fluid kinetic energy over time.
+bed:    fixed grains at random positions (overlaps allowed; D = 1.5 mm spheres, or
+        80 % clumps of equal union volume) filling z in [0, 30 mm] of a 12 x 12 x 48 mm
+        column at nominal porosity E, fluid dx = 2 mm, h = 4 mm (2.6 D), c0 = 3 m/s, walls
+        2h thick with wall extrapolate; fluid masses iterated to rho0 eps dx^3 times the
+        hydrostatic Tait density; damped settling, then free.  Measures the fluid kinetic
+        energy, the time-averaged layer pressure gradient in the bed interior and in the pure
+        fluid, and the time-averaged vertical force per 3 mm slab of grains against
+        Archimedes sum_k V_k rho_f(z_k) g (rho_f the compressed Tait density).
+Everything runs in a temporary directory; needs build/env.sh sourced.
+"""
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+G = 9.81
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests"))
+
+
+def _lmp(inp, wd, nprocs=1):
+    from conftest import run_lmp  # noqa: E402  (tests/conftest.py: environment + runner)
+    t0 = time.time()
+    log = run_lmp(inp, wd, nprocs)
+    return log, time.time() - t0
+
+
+def _thermo(log):
+    from conftest import parse_thermo
+    return parse_thermo(log)
+
+
+def last_run(log):
+    """Thermo rows of the last run of a log."""
+    lines = log.splitlines()
+    k = max(i for i, l in enumerate(lines) if l.split()[:1] == ["Step"])
+    from conftest import parse_thermo
+    return parse_thermo("\n".join(lines[k:]))
+
+
+def _dump(path):
+    """The last snapshot of a text dump (dict column -> array)."""
+    lines = Path(path).read_text().splitlines()
+    k = max(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+    cols = lines[k].split()[2:]
+    data = np.array([[float(v) for v in l.split()] for l in lines[k + 1:]])
+    return {c: data[:, i] for i, c in enumerate(cols)}
+
+
+def tait_rho(z, H, rho0, c0):
+    """Hydrostatic Tait density with rho(H) = rho0: rho^6 = rho0^6 + 6 rho0^7 g (H - z)/(7B)."""
+    B = c0 * c0 * rho0 / 7.0
+    return (rho0**6 + 6.0 * rho0**7 * G * (H - z) / (7.0 * B)) ** (1.0 / 6.0)
+
+
+# ------------------------------------------------------------------------------ column
+COLUMN = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+variable dx equal {dx}
+variable L equal $(4*v_dx)
+variable H equal {H}
+variable wall equal {wall}
+region box block 0 ${{L}} 0 ${{L}} $(-v_wall-0.5e-3) $(v_H+v_wall+0.5e-3) units box
+create_box 2 box
+lattice sc ${{dx}} origin 0.5 0.5 0.5
+region fl block 0 ${{L}} 0 ${{L}} 0 ${{H}} units box
+region wb block 0 ${{L}} 0 ${{L}} $(-v_wall) 0 units box
+region wt block 0 ${{L}} 0 ${{L}} ${{H}} $(v_H+v_wall) units box
+create_atoms 1 region fl
+create_atoms 2 region wb
+create_atoms 2 region wt
+set group all diameter 1e-4
+group fluid type 1
+variable B equal {c0}*{c0}*1000/7
+variable mh atom $(1000*v_dx^3)*(1+{hydro}*1000*9.81*(v_H-z)/v_B)^(1/7)
+set group all mass v_mh
+pair_style sph/porous h $(2*v_dx) rho0 1000 c0 {c0} mu {mu} {wallkw} {extra}
+pair_coeff * * fluid boundary
+neighbor $(0.3*v_dx) bin
+fix g fluid gravity 9.81 vector 0 0 -1
+fix nve fluid nve
+compute ke fluid ke
+variable v2 atom vx*vx+vy*vy+vz*vz
+compute v2m fluid reduce max v_v2
+variable vm equal sqrt(c_v2m)
+thermo_style custom step time c_ke v_vm
+thermo_modify format float %.6g
+thermo {every}
+timestep {dt}
+fix damp fluid viscous $(0.1*1000*v_dx^3/{dt}/100)
+run 1000
+unfix damp
+reset_timestep 0
+run {steps}
+"""
+
+
+def column(steps=20000, wall="extrapolate", extra="", every=1000, H=20e-3, dx=1e-3, c0=10.0,
+           mu=1e-3, dt=1e-5, hydro=True):
+    wl = f"{4 * dx + 0.1e-3:g}" if wall == "extrapolate" else f"{8 * dx + 0.1e-3:g}"
+    wallkw = "wall extrapolate gravity 0 0 -9.81" if wall == "extrapolate" else ""
+    inp = COLUMN.format(H=H, wall=wl, wallkw=wallkw, extra=extra, steps=steps, every=every, dx=dx,
+                        c0=c0, mu=mu, dt=dt, hydro=int(hydro))
+    with tempfile.TemporaryDirectory() as wd:
+        log, t = _lmp(inp, wd)
+    free = last_run(log)
+    return dict(time=[r["Step"] * dt for r in free], ke=[r["c_ke"] for r in free],
+                vmax=[r["v_vm"] for r in free], wall_s=t)
+
+
+# --------------------------------------------------------------------------------- bed
+BED = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+{clfix}
+variable dx equal {dx}
+variable hh equal {h}
+variable L equal {L}
+variable H equal {H}
+variable Hb equal {Hb}
+variable wall equal 2*${{hh}}+0.1e-3
+region box block 0 ${{L}} 0 ${{L}} $(-v_wall-0.5e-3) $(v_H+v_wall+0.5e-3) units box
+create_box 3 box
+lattice sc ${{dx}} origin 0.5 0.5 0.5
+region fl block 0 ${{L}} 0 ${{L}} 0 ${{H}} units box
+region wb block 0 ${{L}} 0 ${{L}} $(-v_wall) 0 units box
+region wt block 0 ${{L}} 0 ${{L}} ${{H}} $(v_H+v_wall) units box
+create_atoms 1 region fl
+create_atoms 2 region wb
+create_atoms 2 region wt
+set group all diameter 1e-4
+region gr block 0 ${{L}} 0 ${{L}} {zlo} $(v_Hb-{zlo}) units box
+create_atoms 3 random {ngrain} {seed} gr
+group fluid type 1
+group grains type 3
+{grainset}
+variable B equal {c0}*{c0}*1000/7
+set type 1 mass $(1000*v_dx^3)
+set type 2 mass $(1000*v_dx^3)
+pair_style sph/porous h ${{hh}} rho0 1000 c0 {c0} mu {mu} wall extrapolate gravity 0 0 -9.81 {prop} {extra}
+pair_coeff * * fluid boundary solid
+neighbor $(0.2*v_dx) bin
+compute p all pair sph/porous
+run 0
+variable rh atom 1000*(1+1000*9.81*(v_H-z)/v_B)^(1/7)
+variable mg atom mass*d_demsph_eps*v_rh/(d_demsph_rhobar+(type==3))
+label it
+variable k loop {niter}
+set type 1 mass v_mg
+run 0
+next k
+jump SELF it
+fix g fluid gravity 9.81 vector 0 0 -1
+fix nve fluid nve
+compute ke fluid ke
+variable v2 atom vx*vx+vy*vy+vz*vz
+compute v2m fluid reduce max v_v2
+variable vm equal sqrt(c_v2m)
+compute gf grains reduce sum fz
+thermo_style custom step time c_ke v_vm c_gf
+thermo_modify format float %.8g
+thermo {every}
+timestep {dt}
+fix damp fluid viscous {gam}
+run {n1}
+unfix damp
+reset_timestep 0
+variable pa atom d_demsph_pf
+variable fza atom fz
+fix av all ave/atom 10 $({n2}/10) {n2} v_pa v_fza
+dump d all custom {n2} final.dump id type x y z f_av[1] f_av[2] d_demsph_rhobar d_demsph_eps radius
+dump_modify d sort id format float %.14g first no
+run {n2}
+"""
+
+
+def grain_volume(D, clumps):
+    if not clumps:
+        return np.pi / 6 * D**3
+    from conftest import union_volume
+    return union_volume(0.5 * D, 0.5 * 0.2 * D)
+
+
+def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4e-3,
+        D=1.5e-3, L=12e-3, H=48e-3, Hb=30e-3, c0=3.0, mu=0.05, dt=1e-4, gam=1.6e-3,
+        every=250, nprocs=1, slab=3e-3, keep=None, niter=12):
+    V = grain_volume(D, clumps)
+    zlo = 0.5 * D     # spheres touching the bottom wall at most
+    ngrain = int(round((1 - eps) * L * L * Hb / V))
+    if clumps:
+        clfix = "fix cl all property/atom d2_clump 4 ghost yes"
+        grainset = f"set_clump grains diameter {D} overlap 0.8 axis random {seed} density 2650"
+        prop = ""
+    else:
+        clfix = ""
+        grainset = f"set type 3 diameter {D}\nset type 3 density 2650"
+        prop = "property none"
+    inp = BED.format(clfix=clfix, dx=dx, h=h, L=L, H=H, Hb=Hb, zlo=zlo, ngrain=ngrain,
+                     seed=seed, grainset=grainset, c0=c0, mu=mu, prop=prop, extra=extra,
+                     every=every, dt=dt, gam=gam, n1=n1, n2=n2, niter=niter)
+    with tempfile.TemporaryDirectory() as wd:
+        log, t = _lmp(inp, wd, nprocs)
+        d = _dump(Path(wd) / "final.dump")
+    if keep:
+        Path(keep).write_text(log)
+    free = last_run(log)
+    out = dict(seed=seed, eps_nominal=1 - ngrain * V / (L * L * Hb), ngrain=ngrain,
+               wall_s=round(t, 1), ke=[r["c_ke"] for r in free], vmax=[r["v_vm"] for r in free])
+    fl, gr = d["type"] == 1, d["type"] == 3
+    z, p = d["z"][fl], d["f_av[1]"][fl]
+
+    def slope(lo, hi):
+        edges = np.arange(lo, hi + 1e-9, dx)
+        zc = np.array([z[(z >= a) & (z < b)].mean() for a, b in zip(edges[:-1], edges[1:])])
+        pc = np.array([p[(z >= a) & (z < b)].mean() for a, b in zip(edges[:-1], edges[1:])])
+        return -np.polyfit(zc, pc, 1)[0] / (tait_rho(0.5 * (lo + hi), H, 1000.0, c0) * G)
+
+    # bed interior: 2h from the wall and from the bed surface; pure fluid: 2h from both
+    out["slope_bed"] = slope(2 * h, Hb - 2 * h)
+    out["slope_fluid"] = slope(Hb + 2 * h - 1e-3, H - 2 * h + 1e-3)
+    out["eps_bed"] = float(d["d_demsph_eps"][fl][(z > 2 * h) & (z < Hb - 2 * h)].mean())
+    zg, fz = d["z"][gr], d["f_av[2]"][gr]
+    arch = V * G * tait_rho(zg, H, 1000.0, c0)
+    slabs = []
+    for a in np.arange(0.0, Hb - 1e-9, slab):
+        s = (zg >= a) & (zg < a + slab)
+        if s.sum():
+            slabs.append(float(fz[s].sum() / arch[s].sum()))
+    out["slabs"] = slabs
+    out["total"] = float(fz.sum() / arch.sum())
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("case", choices=["column", "bed"])
+    ap.add_argument("--pair-extra", default="")
+    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--every", type=int, default=1000)
+    ap.add_argument("--wall", default="extrapolate")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--eps", type=float, default=0.45)
+    ap.add_argument("--clumps", action="store_true")
+    ap.add_argument("--n1", type=int, default=1500)
+    ap.add_argument("--n2", type=int, default=2000)
+    ap.add_argument("--np", type=int, default=1)
+    ap.add_argument("--bed-dt", type=float, default=1e-4)
+    ap.add_argument("--dx", type=float, default=1e-3)
+    ap.add_argument("--dt", type=float, default=1e-5)
+    ap.add_argument("--mu", type=float, default=1e-3)
+    ap.add_argument("--uniform", action="store_true", help="column: uniform masses rho0 dx^3")
+    a = ap.parse_args(argv)
+    if a.case == "column":
+        r = column(a.steps, a.wall, a.pair_extra, a.every, dx=a.dx, dt=a.dt, mu=a.mu,
+                   hydro=not a.uniform)
+        for t, k, v in zip(r["time"], r["ke"], r["vmax"]):
+            print(f"t = {t:.4f} s  KE = {k:.3e} J  max|v| = {v:.3e} m/s")
+        print(f"wall time {r['wall_s']:.1f} s")
+    else:
+        r = bed(a.seed, a.eps, a.clumps, a.pair_extra, a.n1, a.n2, nprocs=a.np, dt=a.bed_dt,
+                gam=1.6e-3 * 1e-4 / a.bed_dt)
+        for k, v in r.items():
+            if isinstance(v, list):
+                v = " ".join(f"{x:.4g}" for x in v)
+            print(f"{k}: {v}")
+
+
+if __name__ == "__main__":
+    main()
