@@ -164,7 +164,11 @@ neighbor $(0.2*v_dx) bin
 compute p all pair sph/porous
 run 0
 variable rh atom 1000*(1+1000*9.81*(v_H-z)/v_B)^(1/7)
-variable mg atom mass*d_demsph_eps*v_rh/(d_demsph_rhobar+(type==3))
+variable mg atom mass*d_demsph_eps*v_rh/(d_demsph_rhobar+(type!=1))
+# boundary particles: m_w = rho_f(z) dx^3 with the hydrostatic density continued into the
+# wall, so that their volume m_w / rho_w (rho_w from the extrapolated pressure) is dx^3
+variable mw atom v_rh*v_dx^3
+set type 2 mass v_mw
 label it
 variable k loop {niter}
 set type 1 mass v_mg
@@ -232,8 +236,12 @@ def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4
 
     def slope(lo, hi):
         edges = np.arange(lo, hi + 1e-9, dx)
-        zc = np.array([z[(z >= a) & (z < b)].mean() for a, b in zip(edges[:-1], edges[1:])])
-        pc = np.array([p[(z >= a) & (z < b)].mean() for a, b in zip(edges[:-1], edges[1:])])
+        bins = [(z >= a) & (z < b) for a, b in zip(edges[:-1], edges[1:])]
+        bins = [b for b in bins if b.sum() > 0]
+        zc = np.array([z[b].mean() for b in bins])
+        pc = np.array([p[b].mean() for b in bins])
+        if len(zc) < 3 or not np.all(np.isfinite(pc)):
+            return float("nan")
         return -np.polyfit(zc, pc, 1)[0] / (tait_rho(0.5 * (lo + hi), H, 1000.0, c0) * G)
 
     # bed interior: 2h from the wall and from the bed surface; pure fluid: 2h from both
@@ -266,6 +274,7 @@ def main(argv=None):
     ap.add_argument("--n2", type=int, default=2000)
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--bed-dt", type=float, default=1e-4)
+    ap.add_argument("--keep", default=None, help="write the LAMMPS log to this file")
     ap.add_argument("--dx", type=float, default=1e-3)
     ap.add_argument("--dt", type=float, default=1e-5)
     ap.add_argument("--mu", type=float, default=1e-3)
@@ -278,7 +287,7 @@ def main(argv=None):
             print(f"t = {t:.4f} s  KE = {k:.3e} J  max|v| = {v:.3e} m/s")
         print(f"wall time {r['wall_s']:.1f} s")
     else:
-        r = bed(a.seed, a.eps, a.clumps, a.pair_extra, a.n1, a.n2, nprocs=a.np, dt=a.bed_dt,
+        r = bed(a.seed, a.eps, a.clumps, a.pair_extra, a.n1, a.n2, nprocs=a.np, dt=a.bed_dt, keep=a.keep,
                 gam=1.6e-3 * 1e-4 / a.bed_dt)
         for k, v in r.items():
             if isinstance(v, list):

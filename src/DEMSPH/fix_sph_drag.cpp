@@ -1,8 +1,10 @@
 /* ----------------------------------------------------------------------
    DEMSPH package for LAMMPS: fix sph/drag (see doc/fix_sph_drag.rst)
 
-   For every grain point s (the centre of a grain atom, or each sphere centre of a clump):
-     S_s   = sum_j omega_j W(x_s - x_j),  omega_j = m_j / rhobar_j   (fluid particles j)
+   For every grain point s (the centre of a grain atom, or each sphere centre of a clump), with
+   the one interpolation convention of the DEMSPH styles (demsph_interp.h):
+     S_s   = sum_j omega_j W(x_s - x_j),  omega_j = m_j / rhobar_j   (fluid and boundary
+             particles j: a fixed boundary particle brings the wall's velocity, zero)
      phi_j = omega_j W(x_s - x_j) / S_s                               (Shepard weights)
      u_s   = sum_j phi_j v_j,  eps_s = sum_j phi_j eps_j  (clamped to [epsclamp, 1])
      w     = u_s - v_s,  F_s = V_s coef(eps_s, |w|, d) w                (demsph_drag.h)
@@ -17,8 +19,8 @@
    half to the fluid particle (to its owner by the reverse communication).
 
    The pressure-gradient (buoyancy) force -V grad p is not applied here: pair sph/porous
-   gives it to every grain through its mixture volume form (with the exact reaction on the
-   fluid), and adding it again would count it twice.
+   gives it to every grain (the grains' share of the mixture pressure force, with the exact
+   reaction on the SPH particles), and adding it again would count it twice.
 
    Time-step guard (explicit drag): the linearised coupling dv/dt = -A v has, by
    Gershgorin, |lambda| <= 2 max(K_s / m_k, sum_s phi_js K_s / m_j) with K_s = V_s slope, and
@@ -33,6 +35,7 @@
 #include "comm.h"
 #include "demsph_clump.h"
 #include "demsph_drag.h"
+#include "demsph_interp.h"
 #include "demsph_dtguard.h"
 #include "error.h"
 #include "force.h"
@@ -276,11 +279,12 @@ void FixSPHDrag::post_force(int vflag)
       nbuf = 0;
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
-        if (role[type[j]] != PairSPHPorous::FLUID) continue;
+        const int rj = role[type[j]];
+        if (rj != PairSPHPorous::FLUID && rj != PairSPHPorous::BOUNDARY) continue;
         const double dx = xs[0] - x[j][0], dy = xs[1] - x[j][1], dz = xs[2] - x[j][2];
         const double rsq = dx * dx + dy * dy + dz * dz;
         if (rsq >= cutsq) continue;
-        const double wv = rmass[j] / rho[j] * kernel->w(sqrt(rsq));
+        const double wv = DEMSPH::interp_volume(rmass[j], rho[j]) * kernel->w(sqrt(rsq));
         S += wv;
         u[0] += wv * v[j][0];
         u[1] += wv * v[j][1];
@@ -373,7 +377,8 @@ void FixSPHDrag::post_force(int vflag)
     totals[3] += react[j][0];
     totals[4] += react[j][1];
     totals[5] += react[j][2];
-    dt_fluid = MIN(dt_fluid, rmass[j] / react[j][3]);
+    // boundary particles are not integrated: no time-step limit from them
+    if (role[type[j]] == PairSPHPorous::FLUID) dt_fluid = MIN(dt_fluid, rmass[j] / react[j][3]);
   }
   totals[9] = MIN(dt_grain, dt_fluid);
   totals_done = 0;

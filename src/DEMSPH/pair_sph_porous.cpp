@@ -1,18 +1,22 @@
 /* ----------------------------------------------------------------------
    DEMSPH package for LAMMPS: pair_style sph/porous (see doc/pair_sph_porous.rst)
 
-   Discrete equations (i, j fluid or boundary particles, k grains, a, b any of them):
-     rhobar_i = sum_j m_j W_ij                       (superficial density, summation)
+   Discrete equations (i, j fluid or boundary particles, k grains; doc/pair_sph_porous.rst):
+     sigma_i  = sum_j W_ij,  rhobar_i = m_i sigma_i     (number-density summation, Hu & Adams
+                                                       2006: the volume V_i = m_i / rhobar_i
+                                                       = 1 / sigma_i does not depend on masses)
      eps_i    = 1 - sum_k V_k W_ik,  clamped to [epsmin, 1]
      p_i      = B [ (rhobar_i / (eps_i rho0))^7 - 1 ] + pback,  B = c0^2 rho0 / 7
-     p_k      = sum_j omega_j p_j W_kj / sum_j omega_j W_kj  (pressure at a grain, Shepard)
-     omega_i  = eps_i m_i / rhobar_i (fluid volume),  omega_k = V_k (grain volume)
-     F_a      = - sum_b omega_a omega_b (p_a + p_b) grad_a W_ab   (all pairs a, b)
-                - sum_j m_i m_j Pi_ij grad_i W_ij                  (fluid pairs, viscosity)
-   Since sum_b omega_b W_ab = eps + (1 - eps) = 1 (partition of unity over both phases),
-   F_a ~ -omega_a grad p: the fluid accelerates with -(1/rho_f) grad p (eq. 12), a grain feels
-   -V grad p (Archimedes), every pair is antisymmetric (total momentum exact), and a uniform
-   pressure cancels up to the partition-of-unity error of the particle distribution.
+     G_i      = L_i^-1 sum_j V_j (p_j - p_i) grad_i W_ij  (corrected gradient, demsph_interp.h)
+     F_i      = - sum_j V_i V_j (p_i + p_j) grad_i W_ij  - sum_j m_i m_j Pi_ij grad_i W_ij
+                + sum_k V_k W_ik V_i G_i                   (the grains' share, below)
+     F_k      = - V_k sum_j V_j W_kj G_j
+   -V_i grad p is the pressure force on the mixture volume V_i of particle i; the grains in its
+   kernel take the share sum_k V_k W_ik = 1 - eps_i of it, each grain k its V_k W_ik, so the
+   fluid keeps -eps_i V_i grad p = -(m_i / rho_f,i) grad p (eq. 12: at rest grad p = rho_f g
+   whatever the grain arrangement), a grain feels -V_k grad p (Archimedes), every grain-
+   particle exchange is antisymmetric (total momentum exact) and, with the corrected G, a
+   uniform pressure (pback, a mean pore pressure) gives no force on a grain.
 
    Virial (full list, every pair seen from both sides with the same symmetric s_ab, so
    ev_tally_full gives each side half of r_ab (x) F_ab): pressure and viscous pair forces,
@@ -35,9 +39,11 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "update.h"
+#include "demsph_interp.h"
 
 #include <cmath>
 #include <cstring>
+#include <cstdlib>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -52,13 +58,16 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   no_virial_fdotr_compute = 1;
   comm_forward = 3;
-  nextra = 2;
+  nextra = 3;
   pvector = new double[nextra];
   set_defaults();
   role = nullptr;
   idx_rho = idx_eps = idx_p = -1;
   vmax_seen = 0.0;
   amax = 0.0;
+  gforce = nullptr;
+  nmax_grain = 0;
+  comm_stage = COMM_FIELDS;
   DEMSPH::ensure_dtguard(lmp);
 
   // per-atom fields for dumps, variables, computes and the Python module
@@ -70,6 +79,7 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
 PairSPHPorous::~PairSPHPorous()
 {
   delete[] pvector;
+  memory->destroy(gforce);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -90,6 +100,15 @@ void PairSPHPorous::allocate()
     role[i] = NONE;
     for (int j = 0; j <= n; j++) setflag[i][j] = 0;
   }
+}
+
+// per-atom (local + ghost) pressure gradient G of the SPH particles near grains
+void PairSPHPorous::grow_grain()
+{
+  if (atom->nmax <= nmax_grain) return;
+  nmax_grain = atom->nmax;
+  memory->destroy(gforce);
+  memory->create(gforce, nmax_grain, 3, "pair:gradp");
 }
 
 /* ----------------------------------------------------------------------
@@ -294,10 +313,11 @@ void PairSPHPorous::check_particle_radii()
 double PairSPHPorous::init_one(int i, int j)
 {
   const int ri = role[i], rj = role[j];
-  // grain-grain pairs too: the pressure force of the mixture volume form runs over all
-  // particles that carry volume (fluid, boundary and grains)
+  // grain-grain pairs never interact through this style: cutoff 0 keeps them out of the
+  // neighbor list (with h = 2.6 D each grain would carry hundreds of grain neighbours)
   if (ri == NONE || rj == NONE) return 0.0;
-  if ((ri == SOLID) != (rj == SOLID)) return kernel.cut + amax;
+  if (ri == SOLID && rj == SOLID) return 0.0;
+  if (ri == SOLID || rj == SOLID) return kernel.cut + amax;
   return kernel.cut;
 }
 
@@ -337,7 +357,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
       rho[i] = eps[i] = pf[i] = 0.0;
       continue;
     }
-    double rsum = rmass[i] * w0, solid = 0.0;
+    double rsum = w0, solid = 0.0;    // number density sigma_i = sum_j W_ij
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
@@ -348,7 +368,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
       if (rsq >= cutsq_k) continue;
       const double w = kernel.w(sqrt(rsq));
       if (rj == FLUID || rj == BOUNDARY)
-        rsum += rmass[j] * w;
+        rsum += w;
       else if (rj == SOLID)
         solid += volume(j) * w;
     }
@@ -358,6 +378,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
       nclamp += 1.0;
     } else if (e > 1.0)
       e = 1.0;
+    rsum *= rmass[i];    // rhobar_i = m_i sigma_i (Hu & Adams 2006)
     rho[i] = rsum;
     eps[i] = e;
     const double ratio = rsum / (e * rho0);
@@ -375,56 +396,89 @@ void PairSPHPorous::compute(int eflag, int vflag)
       }
     }
   }
+  comm_stage = COMM_FIELDS;
   comm->forward_comm(this);
 
-  // fluid volume omega of a fluid/boundary particle (eps m / rhobar), grain volume of a grain
-  auto omega = [&](int k, int r) { return (r == SOLID) ? volume(k) : eps[k] * rmass[k] / rho[k]; };
+  // volume of an SPH particle in its pair sums and in every grain interpolation
+  // (demsph_interp.h): V = m / rhobar, so that sum_j V_j W ~ 1 over the fluid and boundary
+  // particles alone (the grains are not part of the fluid's partition of unity)
+  auto vol = [&](int k) { return DEMSPH::interp_volume(rmass[k], rho[k]); };
 
-  // pass 1b: pressure at the grain centres, Shepard-interpolated from the fluid; with
-  // wall extrapolate also the pressure of the boundary particles (Adami, Hu & Adams 2012):
+  // pass 1b (wall extrapolate): pressure of the boundary particles (Adami, Hu & Adams 2012):
   //   p_w = [sum_f p_f W_wf + g . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf,
-  //   rho_w from the inverse Tait equation, rhobar_w = eps_w rho_w (volume m_w / rho_w)
+  //   rho_w from the inverse Tait equation; the wall is not porous (eps_w < 1 there is only
+  //   the kernel's reach into it), so its volume is m_w / rho_w (Adami et al.): rhobar_w = rho_w
+  if (wall_extrapolate) {
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      if (role[type[i]] != BOUNDARY) continue;
+      double num = 0.0, den = 0.0;
+      int *jlist = firstneigh[i];
+      const int jnum = numneigh[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (role[type[j]] != FLUID) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k) continue;
+        const double w = kernel.w(sqrt(rsq));
+        const double rhof = rho[j] / eps[j];
+        num += (pf[j] + rhof * (gvec[0] * dx + gvec[1] * dy + gvec[2] * dz)) * w;
+        den += w;
+      }
+      if (!(den > 0.0)) {
+        // no fluid within 2h: no pressure to extrapolate; volume 0 keeps it out of every sum
+        // (a grain closer to the wall than the first fluid layer reaches it)
+        pf[i] = pback;
+        rho[i] = 0.0;
+        continue;
+      }
+      const double p = num / den;
+      const double arg = MAX((p - pback) / B + 1.0, 1.0e-3);
+      pf[i] = p;
+      rho[i] = rho0 * pow(arg, 1.0 / 7.0);
+    }
+    comm_stage = COMM_FIELDS;
+    comm->forward_comm(this);
+  }
+
+  // pass 1c: pressure gradient G_j (corrected difference form, demsph_interp.h) of the
+  // fluid and boundary particles that have a grain within 2h (eps < 1); zero elsewhere,
+  // where no grain reads it
+  grow_grain();
+  double **gf = gforce;
+  double nsingular = 0.0;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int ri = role[type[i]];
-    const bool wall = (ri == BOUNDARY && wall_extrapolate);
-    if (ri != SOLID && !wall) continue;
-    double num = 0.0, den = 0.0;
+    gf[i][0] = gf[i][1] = gf[i][2] = 0.0;
+    if ((ri != FLUID && ri != BOUNDARY) || !(eps[i] < 1.0)) continue;
+    DEMSPH::CorrectedGradient cg;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const int rj = role[type[j]];
-      if (rj != FLUID && (rj != BOUNDARY || wall_extrapolate)) continue;
-      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rj != FLUID && rj != BOUNDARY) continue;
+      const double r[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+      const double rsq = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
       if (rsq >= cutsq_k) continue;
-      const double w = kernel.w(sqrt(rsq));
-      if (wall) {
-        const double rhof = rho[j] / eps[j];
-        num += (pf[j] + rhof * (gvec[0] * dx + gvec[1] * dy + gvec[2] * dz)) * w;
-        den += w;
-      } else {
-        const double wv = omega(j, rj) * w;
-        num += wv * pf[j];
-        den += wv;
-      }
+      double w, fdw;
+      kernel.w_and_grad(sqrt(rsq), w, fdw);
+      cg.add(vol(j), r, fdw, pf[j] - pf[i]);
     }
-    if (!wall) {
-      pf[i] = (den > 0.0) ? num / den : 0.0;
-      continue;
-    }
-    const double p = (den > 0.0) ? num / den : pback;
-    const double arg = MAX((p - pback) / B + 1.0, 1.0e-3);
-    pf[i] = p;
-    rho[i] = eps[i] * rho0 * pow(arg, 1.0 / 7.0);
+    if (getenv("DEMSPH_PLAIN")) { gf[i][0] = cg.b[0]; gf[i][1] = cg.b[1]; gf[i][2] = cg.b[2]; }
+    else if (!cg.solve(gf[i])) nsingular += 1.0;
   }
+  comm_stage = COMM_GRAIN;
   comm->forward_comm(this);
 
   // pass 2: forces (full list: each rank computes the force on its own atoms only)
-  //   pressure, all pairs of fluid, boundary and grain particles (mixture volume form):
-  //     F_a = - sum_b omega_a omega_b (p_a + p_b) grad_a W_ab
+  //   pressure, fluid/boundary pairs:  F_i = - sum_j V_i V_j (p_i + p_j) grad_i W_ij
   //   viscosity, fluid/boundary pairs:  F_i = - sum_j m_i m_j Pi_ij grad_i W_ij
+  //   grain k - SPH particle j: the grains' share (1 - eps_j) of the mixture pressure force
+  //   -V_j G_j of particle j, split by the grain volumes in its kernel:
+  //     f_kj = - V_k W_jk V_j G_j on grain k,  + V_k W_jk V_j G_j on particle j
   const double eta2 = 0.01 * h * h;
   double vmax2 = 0.0;
   for (int ii = 0; ii < inum; ii++) {
@@ -434,9 +488,34 @@ void PairSPHPorous::compute(int eflag, int vflag)
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
+    if (ri == SOLID) {
+      const double vk = volume(i);
+      double num = 0.0, den = 0.0;
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const int rj = role[type[j]];
+        if (rj != FLUID && rj != BOUNDARY) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k) continue;
+        const double vw = vol(j) * kernel.w(sqrt(rsq));
+        num += vw * pf[j];
+        den += vw;
+        const double c = -vk * vw;
+        const double ex = c * gf[j][0], ey = c * gf[j][1], ez = c * gf[j][2];
+        fx += ex;
+        fy += ey;
+        fz += ez;
+        if (vflag_either) ev_tally_xyz_full(i, 0.0, 0.0, ex, ey, ez, dx, dy, dz);
+      }
+      pf[i] = (den > 0.0) ? num / den : 0.0;    // pore pressure at the grain (Shepard)
+      f[i][0] += fx;
+      f[i][1] += fy;
+      f[i][2] += fz;
+      continue;
+    }
     if (ri == FLUID) vmax2 = MAX(vmax2, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
-    const bool ifluid = (ri == FLUID || ri == BOUNDARY);
-    const double wi = omega(i, ri);
+    const double vi = vol(i);
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const int rj = role[type[j]];
@@ -444,10 +523,20 @@ void PairSPHPorous::compute(int eflag, int vflag)
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cutsq_k || rsq == 0.0) continue;
+      if (rj == SOLID) {
+        // the part of this particle's pressure force that grain j takes
+        const double c = volume(j) * kernel.w(sqrt(rsq)) * vi;
+        const double ex = c * gf[i][0], ey = c * gf[i][1], ez = c * gf[i][2];
+        fx += ex;
+        fy += ey;
+        fz += ez;
+        if (vflag_either) ev_tally_xyz_full(i, 0.0, 0.0, ex, ey, ez, dx, dy, dz);
+        continue;
+      }
       double w, fdw;
       kernel.w_and_grad(sqrt(rsq), w, fdw);    // grad_i W_ij = (dx, dy, dz) fdw
-      double s = -wi * omega(j, rj) * (pf[i] + pf[j]) * fdw;
-      if (ifluid && (rj == FLUID || rj == BOUNDARY) && lambda > 0.0) {
+      double s = -vi * vol(j) * (pf[i] + pf[j]) * fdw;
+      if (lambda > 0.0) {
         const double vdx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
             (v[i][2] - v[j][2]) * dz;
         if (visc_all || vdx < 0.0) {
@@ -468,6 +557,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
   }
   pvector[0] = nclamp;
   pvector[1] = nfluid;
+  pvector[2] = nsingular;
 
   // velocity guard: c0 >= 10 |u|max keeps density variations below 1 %
   if (dtcheck != DEMSPH::DTCHECK_NO && update->ntimestep % 100 == 0) {
@@ -488,6 +578,13 @@ int PairSPHPorous::pack_forward_comm(int n, int *list, double *buf, int, int *)
   double *eps = atom->dvector[idx_eps];
   double *pf = atom->dvector[idx_p];
   int m = 0;
+  if (comm_stage == COMM_GRAIN) {
+    for (int k = 0; k < n; k++) {
+      const int j = list[k];
+      for (int c = 0; c < 3; c++) buf[m++] = gforce[j][c];
+    }
+    return m;
+  }
   for (int k = 0; k < n; k++) {
     const int j = list[k];
     buf[m++] = rho[j];
@@ -503,6 +600,11 @@ void PairSPHPorous::unpack_forward_comm(int n, int first, double *buf)
   double *eps = atom->dvector[idx_eps];
   double *pf = atom->dvector[idx_p];
   int m = 0;
+  if (comm_stage == COMM_GRAIN) {
+    for (int i = first; i < first + n; i++)
+      for (int c = 0; c < 3; c++) gforce[i][c] = buf[m++];
+    return;
+  }
   for (int i = first; i < first + n; i++) {
     rho[i] = buf[m++];
     eps[i] = buf[m++];

@@ -54,7 +54,13 @@ class PairSPHPorous : public Pair {
   double vmax_seen;
   double amax;                     // largest clump half-length a among the grains
 
+  double **gforce;                 // per atom: corrected pressure gradient G of SPH particles
+  int nmax_grain;
+  enum { COMM_FIELDS = 0, COMM_GRAIN = 1 };
+  int comm_stage;                  // which fields forward_comm carries
+
   void allocate();
+  void grow_grain();
   void find_fields();
   void set_defaults();
   void check_particle_radii();

@@ -3,6 +3,7 @@
 #include "demsph_clump.h"
 #include "demsph_contact.h"
 #include "demsph_drag.h"
+#include "demsph_interp.h"
 #include "demsph_kernel.h"
 #include "demsph_membrane.h"
 #include "demsph_servo.h"
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <random>
 
 using namespace LAMMPS_NS::DEMSPH;
 
@@ -379,6 +381,52 @@ int main()
     double g[3] = {0.0, 0.0, 0.0};
     membrane_spring(xi, xj, 2.0, 6.0, g);
     check_close("compressed spring pushes apart", g[0], -2.0 * 0.6, 1e-15);
+  }
+
+  // --- corrected pressure gradient (demsph_interp.h): exact for a linear field on a
+  // disordered, one-sided (wall-truncated) neighbourhood, blind to a uniform pressure;
+  // the uncorrected difference form is not exact there
+  {
+    WendlandC2 k;
+    k.set(1.0e-3, 3);
+    std::mt19937 gen(7);
+    std::uniform_real_distribution<double> u(-2.0e-3, 2.0e-3);
+    for (int side = 0; side < 2; side++) {
+      CorrectedGradient cg, cg_back;
+      int n = 0;
+      while (n < 60) {
+        double r[3] = {u(gen), u(gen), u(gen)};    // r = x_j - x_i
+        if (side && r[2] > 0.0) continue;          // neighbours i only above: a wall below j
+        const double rr = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+        if (rr >= 2.0e-3 || rr == 0.0) continue;
+        double w, fdw;
+        k.w_and_grad(rr, w, fdw);
+        // p_i - p_j for p = p0 - 9810 z + 50 x: -grad p . r
+        const double df = -(50.0 * r[0] - 9810.0 * r[2]);
+        const double vi = interp_volume(1.0e-9 * (1.0 + 0.3 * u(gen) / 2.0e-3), 1.0);
+        cg.add(vi, r, fdw, df);
+        cg_back.add(vi, r, fdw, df);    // + a uniform pressure: cancels in p_i - p_j
+        n++;
+      }
+      double g[3], gb[3];
+      check_close("corrected gradient solvable", cg.solve(g) ? 1.0 : 0.0, 1.0, 0.0);
+      cg_back.solve(gb);
+      check_close("corrected gradient z", g[2], -9810.0, 1e-10);
+      check_close("corrected gradient x", g[0], 50.0, 1e-9);
+      check_close("corrected gradient y", g[1], 0.0, 0.0, 1e-7);
+      check_close("uncorrected sum is not exact here (scene check)",
+                  std::fabs(cg.b[2] / -9810.0 - 1.0) > 1e-3 ? 1.0 : 0.0, 1.0, 0.0);
+    }
+    // coplanar neighbours: singular, the uncorrected sum
+    CorrectedGradient flat;
+    for (int i = 1; i < 10; i++) {
+      const double r[3] = {1.0e-4 * i, 2.0e-4 * (i % 3), 0.0};
+      flat.add(1.0, r, -1.0, 2.0);
+    }
+    double g[3];
+    check_close("coplanar gradient is singular", flat.solve(g) ? 1.0 : 0.0, 0.0, 0.0);
+    check_close("singular: the plain sum", g[0], flat.b[0], 1e-15);
+    check_close("interp volume m/rhobar", interp_volume(2.0e-6, 500.0), 4.0e-9, 1e-15);
   }
 
   std::printf("%d passed, %d failed\n", checks - failures, failures);

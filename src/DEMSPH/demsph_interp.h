@@ -1,0 +1,79 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   DEMSPH package for LAMMPS: coupled DEM-SPH for saturated sand.
+   The one interpolation convention of the DEMSPH styles (stateless, unit-tested), shared
+   by pair sph/porous (pressure force, buoyancy) and fix sph/drag (fluid velocity, porosity,
+   drag and its reaction):
+
+   * every SPH particle j (fluid or boundary) carries the volume V_j = m_j / rhobar_j; with
+     the number-density summation of pair sph/porous (rhobar_j = m_j sum_i W_ji, Hu & Adams
+     2006) that is V_j = 1 / sum_i W_ji whatever the masses, so sum_j V_j W(x - x_j) = 1 up
+     to the particle disorder over fluid and boundary particles alone;
+   * a grain point x_k sees the SPH particles within 2h with the weights V_j W_kj; Shepard
+     weights phi_j = V_j W_kj / sum_j' V_j' W_kj' where a sum of one is needed (drag), so
+     that a force F given to the grain is returned as -phi_j F (action-reaction exact);
+   * the pressure gradient at an SPH particle is the kernel-gradient-corrected difference
+     form (Randles & Libersky 1996; Bonet & Lok 1999):
+         G_j = L_j^-1 sum_i V_i (p_i - p_j) grad_j W_ji,
+         L_j = - sum_i V_i (x_j - x_i) (x) grad_j W_ji   (-> identity for a full support),
+     exact for a linear field on any particle arrangement and however the support is cut,
+     independent of a uniform pressure (background pressure, mean pore pressure).
+     When L_j is singular (neighbours in a plane), the uncorrected sum is returned.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_DEMSPH_INTERP_H
+#define LMP_DEMSPH_INTERP_H
+
+#include <cmath>
+
+namespace LAMMPS_NS {
+namespace DEMSPH {
+
+  // the volume an SPH particle carries in every sum (m / rhobar)
+  inline double interp_volume(double m, double rhobar)
+  {
+    return (rhobar > 0.0) ? m / rhobar : 0.0;
+  }
+
+  // accumulator of the corrected gradient; r = x_j - x_i, fdw = (1/r) dW/dr (grad_j W = r fdw)
+  struct CorrectedGradient {
+    double l[3][3] = {{0.0}};
+    double b[3] = {0.0, 0.0, 0.0};
+
+    void add(double vi, const double r[3], double fdw, double df)
+    {
+      for (int a = 0; a < 3; a++) {
+        b[a] += vi * df * fdw * r[a];
+        for (int c = 0; c < 3; c++) l[a][c] -= vi * fdw * r[a] * r[c];
+      }
+    }
+
+    // G = L^-1 b; false (G = b, the plain difference form) if L is singular
+    bool solve(double g[3]) const
+    {
+      const double det = l[0][0] * (l[1][1] * l[2][2] - l[1][2] * l[2][1]) -
+          l[0][1] * (l[1][0] * l[2][2] - l[1][2] * l[2][0]) +
+          l[0][2] * (l[1][0] * l[2][1] - l[1][1] * l[2][0]);
+      const double scale = l[0][0] * l[1][1] * l[2][2];
+      if (!(scale > 0.0) || !(std::fabs(det) > 1.0e-6 * scale)) {
+        g[0] = b[0], g[1] = b[1], g[2] = b[2];
+        return false;
+      }
+      double inv[3][3];
+      inv[0][0] = (l[1][1] * l[2][2] - l[1][2] * l[2][1]) / det;
+      inv[0][1] = (l[0][2] * l[2][1] - l[0][1] * l[2][2]) / det;
+      inv[0][2] = (l[0][1] * l[1][2] - l[0][2] * l[1][1]) / det;
+      inv[1][0] = (l[1][2] * l[2][0] - l[1][0] * l[2][2]) / det;
+      inv[1][1] = (l[0][0] * l[2][2] - l[0][2] * l[2][0]) / det;
+      inv[1][2] = (l[0][2] * l[1][0] - l[0][0] * l[1][2]) / det;
+      inv[2][0] = (l[1][0] * l[2][1] - l[1][1] * l[2][0]) / det;
+      inv[2][1] = (l[0][1] * l[2][0] - l[0][0] * l[2][1]) / det;
+      inv[2][2] = (l[0][0] * l[1][1] - l[0][1] * l[1][0]) / det;
+      for (int a = 0; a < 3; a++) g[a] = inv[a][0] * b[0] + inv[a][1] * b[1] + inv[a][2] * b[2];
+      return true;
+    }
+  };
+
+}    // namespace DEMSPH
+}    // namespace LAMMPS_NS
+
+#endif
