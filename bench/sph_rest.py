@@ -133,7 +133,6 @@ atom_style sphere
 atom_modify map array
 boundary p p f
 comm_modify vel yes
-{clfix}
 variable dx equal {dx}
 variable hh equal {h}
 variable L equal {L}
@@ -142,6 +141,7 @@ variable Hb equal {Hb}
 variable wall equal 2*${{hh}}+0.1e-3
 region box block 0 ${{L}} 0 ${{L}} $(-v_wall-0.5e-3) $(v_H+v_wall+0.5e-3) units box
 create_box 3 box
+{clfix}
 lattice sc ${{dx}} origin 0.5 0.5 0.5
 region fl block 0 ${{L}} 0 ${{L}} 0 ${{H}} units box
 region wb block 0 ${{L}} 0 ${{L}} $(-v_wall) 0 units box
@@ -182,18 +182,19 @@ variable v2 atom vx*vx+vy*vy+vz*vz
 compute v2m fluid reduce max v_v2
 variable vm equal sqrt(c_v2m)
 compute gf grains reduce sum fz
+{drag}
 thermo_style custom step time c_ke v_vm c_gf
 thermo_modify format float %.8g
 thermo {every}
 timestep {dt}
 fix damp fluid viscous {gam}
 run {n1}
-unfix damp
+{unfix}
 reset_timestep 0
 variable pa atom d_demsph_pf
 variable fza atom fz
 fix av all ave/atom 10 $({n2}/10) {n2} v_pa v_fza
-dump d all custom {n2} final.dump id type x y z f_av[1] f_av[2] d_demsph_rhobar d_demsph_eps radius
+dump d all custom {n2} final.dump id type x y z f_av[1] f_av[2] d_demsph_rhobar d_demsph_eps radius vx vy vz d_demsph_pf
 dump_modify d sort id format float %.14g first no
 run {n2}
 """
@@ -208,7 +209,7 @@ def grain_volume(D, clumps):
 
 def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4e-3,
         D=1.5e-3, L=12e-3, H=48e-3, Hb=30e-3, c0=3.0, mu=0.05, dt=1e-4, gam=1.6e-3,
-        every=250, nprocs=1, slab=3e-3, keep=None, niter=12):
+        every=250, nprocs=1, slab=3e-3, keep=None, niter=12, drag=False, free=True):
     V = grain_volume(D, clumps)
     zlo = 0.5 * D     # spheres touching the bottom wall at most
     ngrain = int(round((1 - eps) * L * L * Hb / V))
@@ -222,7 +223,9 @@ def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4
         prop = "property none"
     inp = BED.format(clfix=clfix, dx=dx, h=h, L=L, H=H, Hb=Hb, zlo=zlo, ngrain=ngrain,
                      seed=seed, grainset=grainset, c0=c0, mu=mu, prop=prop, extra=extra,
-                     every=every, dt=dt, gam=gam, n1=n1, n2=n2, niter=niter)
+                     every=every, dt=dt, gam=gam, n1=n1, n2=n2, niter=niter,
+                     unfix="unfix damp" if free else "",
+                     drag=f"fix drag grains sph/drag mu 1e-3 {'property none' if not clumps else ''}" if drag else "")
     with tempfile.TemporaryDirectory() as wd:
         log, t = _lmp(inp, wd, nprocs)
         d = _dump(Path(wd) / "final.dump")
@@ -246,7 +249,7 @@ def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4
 
     # bed interior: 2h from the wall and from the bed surface; pure fluid: 2h from both
     out["slope_bed"] = slope(2 * h, Hb - 2 * h)
-    out["slope_fluid"] = slope(Hb + 2 * h - 1e-3, H - 2 * h + 1e-3)
+    out["slope_fluid"] = slope(Hb + h, H - h)
     out["eps_bed"] = float(d["d_demsph_eps"][fl][(z > 2 * h) & (z < Hb - 2 * h)].mean())
     zg, fz = d["z"][gr], d["f_av[2]"][gr]
     arch = V * G * tait_rho(zg, H, 1000.0, c0)
@@ -257,6 +260,10 @@ def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4
             slabs.append(float(fz[s].sum() / arch[s].sum()))
     out["slabs"] = slabs
     out["total"] = float(fz.sum() / arch.sum())
+    # where the fluid moves: rms speed per 4 mm layer at the end
+    sp = np.sqrt(d["vx"] ** 2 + d["vy"] ** 2 + d["vz"] ** 2)[fl]
+    out["vrms_layers"] = [float(np.sqrt(np.mean(sp[(z >= a) & (z < a + 4e-3)] ** 2)))
+                          for a in np.arange(0.0, H - 1e-9, 4e-3)]
     return out
 
 
@@ -274,6 +281,8 @@ def main(argv=None):
     ap.add_argument("--n2", type=int, default=2000)
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--bed-dt", type=float, default=1e-4)
+    ap.add_argument("--damped", action="store_true", help="bed: keep the damping while averaging")
+    ap.add_argument("--drag", action="store_true", help="bed: fix sph/drag on the (fixed) grains")
     ap.add_argument("--keep", default=None, help="write the LAMMPS log to this file")
     ap.add_argument("--dx", type=float, default=1e-3)
     ap.add_argument("--dt", type=float, default=1e-5)
@@ -287,7 +296,7 @@ def main(argv=None):
             print(f"t = {t:.4f} s  KE = {k:.3e} J  max|v| = {v:.3e} m/s")
         print(f"wall time {r['wall_s']:.1f} s")
     else:
-        r = bed(a.seed, a.eps, a.clumps, a.pair_extra, a.n1, a.n2, nprocs=a.np, dt=a.bed_dt, keep=a.keep,
+        r = bed(a.seed, a.eps, a.clumps, a.pair_extra, a.n1, a.n2, nprocs=a.np, dt=a.bed_dt, keep=a.keep, drag=a.drag, free=not a.damped,
                 gam=1.6e-3 * 1e-4 / a.bed_dt)
         for k, v in r.items():
             if isinstance(v, list):

@@ -34,6 +34,18 @@ namespace DEMSPH {
     return (rhobar > 0.0) ? m / rhobar : 0.0;
   }
 
+  // background pressure of 'pback auto': rho0 c0^2 / 100.  The style's design bound
+  // c0 >= 10 |u|max keeps density variations below 1 %, and the Tait pressure of a density
+  // 1 % below the one at p = 0 is B (0.99^7 - 1) = -0.0097 rho0 c0^2: with this pback the
+  // pressure stays positive, so SPH's tensile instability (Swegle et al. 1995: negative
+  // pressure with the symmetric pressure force) does not start, in a set-up whose lowest
+  // pressure at rest is 0 (the top of a column initialised hydrostatically).  Much larger
+  // values are not better: pback = B made a closed column unstable after 0.3 s (measured).
+  inline double tensile_safe_pback(double rho0, double c0)
+  {
+    return 0.01 * rho0 * c0 * c0;
+  }
+
   // accumulator of the corrected gradient; r = x_j - x_i, fdw = (1/r) dW/dr (grad_j W = r fdw)
   struct CorrectedGradient {
     double l[3][3] = {{0.0}};

@@ -43,7 +43,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <cstdlib>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -58,12 +57,13 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   no_virial_fdotr_compute = 1;
   comm_forward = 3;
-  nextra = 3;
+  nextra = 4;
   pvector = new double[nextra];
   set_defaults();
   role = nullptr;
   idx_rho = idx_eps = idx_p = -1;
   vmax_seen = 0.0;
+  warned_tensile = 0;
   amax = 0.0;
   gforce = nullptr;
   nmax_grain = 0;
@@ -120,6 +120,7 @@ void PairSPHPorous::set_defaults()
   h = rho0 = c0 = mu = lambda = 0.0;
   epsmin = 0.2;
   pback = 0.0;
+  pback_auto = 0;
   wall_extrapolate = 0;
   gvec[0] = gvec[1] = gvec[2] = 0.0;
   lambda_set = 0;
@@ -173,8 +174,13 @@ void PairSPHPorous::settings(int narg, char **arg)
       for (int d = 0; d < 3; d++) gvec[d] = utils::numeric(FLERR, arg[iarg + 1 + d], false, lmp);
       iarg += 2;    // + 2 below
     } else if (strcmp(kw, "pback") == 0) {
-      pback = utils::numeric(FLERR, val, false, lmp);
-      if (pback < 0.0) error->all(FLERR, "Illegal pair_style sph/porous pback {}: must be >= 0", val);
+      if (strcmp(val, "auto") == 0) pback_auto = 1;
+      else {
+        pback = utils::numeric(FLERR, val, false, lmp);
+        if (pback < 0.0)
+          error->all(FLERR, "Illegal pair_style sph/porous pback {}: must be >= 0 or auto", val);
+        pback_auto = 0;
+      }
     } else if (strcmp(kw, "epsmin") == 0) {
       epsmin = utils::numeric(FLERR, val, false, lmp);
       if (epsmin <= 0.0 || epsmin > 1.0)
@@ -199,6 +205,8 @@ void PairSPHPorous::settings(int narg, char **arg)
   // nu = lambda h c0 / 10 in 3d (Monaghan 2005): lambda from the physical viscosity
   if (!lambda_set) lambda = 10.0 * mu / (rho0 * h * c0);
   B = c0 * c0 * rho0 / 7.0;
+  // pback auto: rho0 c0^2 / 100, positive pressure within the 1 % density bound
+  if (pback_auto) pback = DEMSPH::tensile_safe_pback(rho0, c0);
 }
 
 /* ----------------------------------------------------------------------
@@ -349,7 +357,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
   const double w0 = kernel.w(0.0);
 
   // pass 1: superficial density, porosity, pressure of fluid and boundary particles
-  double nclamp = 0.0, nfluid = 0.0;
+  double nclamp = 0.0, nfluid = 0.0, nnegative = 0.0;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int ri = role[type[i]];
@@ -386,6 +394,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
     pf[i] = B * (r2 * r2 * r2 * ratio - 1.0) + pback;
     if (ri == FLUID) {
       nfluid += 1.0;
+      if (pf[i] < 0.0) nnegative += 1.0;
       if (eflag_either) {
         // internal energy m int_rho0^rho p / rho^2 drho of the Tait law (header comment)
         const double r = ratio, d = ratio - 1.0;
@@ -467,8 +476,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
       kernel.w_and_grad(sqrt(rsq), w, fdw);
       cg.add(vol(j), r, fdw, pf[j] - pf[i]);
     }
-    if (getenv("DEMSPH_PLAIN")) { gf[i][0] = cg.b[0]; gf[i][1] = cg.b[1]; gf[i][2] = cg.b[2]; }
-    else if (!cg.solve(gf[i])) nsingular += 1.0;
+    if (!cg.solve(gf[i])) nsingular += 1.0;
   }
   comm_stage = COMM_GRAIN;
   comm->forward_comm(this);
@@ -558,6 +566,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
   pvector[0] = nclamp;
   pvector[1] = nfluid;
   pvector[2] = nsingular;
+  pvector[3] = nnegative;
 
   // velocity guard: c0 >= 10 |u|max keeps density variations below 1 %
   if (dtcheck != DEMSPH::DTCHECK_NO && update->ntimestep % 100 == 0) {
@@ -567,6 +576,14 @@ void PairSPHPorous::compute(int eflag, int vflag)
       error->warning(FLERR, "Pair sph/porous: max fluid speed {:.4g} exceeds c0/10 = {:.4g} "
                      "(density variations above 1 %)", all, 0.1 * c0);
     vmax_seen = MAX(vmax_seen, all);
+    double nneg = nnegative, nall;
+    MPI_Allreduce(&nneg, &nall, 1, MPI_DOUBLE, MPI_SUM, world);
+    if (nall > 0.0 && !warned_tensile && comm->me == 0) {
+      error->warning(FLERR, "Pair sph/porous: {:.0f} fluid particles have a negative pressure: SPH "
+                     "is tensile-unstable there (pback auto = rho0 c0^2/100 keeps p > 0 within the 1 % density "
+                     "bound)", nall);
+    }
+    if (nall > 0.0) warned_tensile = 1;
   }
 }
 

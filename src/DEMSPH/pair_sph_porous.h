@@ -52,6 +52,7 @@ class PairSPHPorous : public Pair {
   double B;                        // Tait stiffness c0^2 rho0 / gamma
   int idx_rho, idx_eps, idx_p;     // custom per-atom arrays d_demsph_rhobar, d_demsph_eps, d_demsph_pf
   double vmax_seen;
+  int pback_auto, warned_tensile;
   double amax;                     // largest clump half-length a among the grains
 
   double **gforce;                 // per atom: corrected pressure gradient G of SPH particles

@@ -1,0 +1,73 @@
+"""Fluid at rest with pair sph/porous (issue 12): pure-fluid column and random grain beds.
+
+The scenes are bench/sph_rest.py's (its docstring has the set-ups): fixed grains at random
+positions (overlaps allowed) in the lower 30 mm of a 12 x 12 x 48 mm column, fluid dx = 2 mm,
+h = 4 mm (2.6 D), c0 = 3 m/s, walls 2h thick with wall extrapolate, fluid masses rho0 eps dx^3
+times the hydrostatic Tait density, boundary masses rho_f(z) dx^3, pback auto.
+Reference: rho_f(z) is the hydrostatic Tait density with rho(H) = rho0,
+rho^6 = rho0^6 + 6 rho0^7 g (H - z) / (7B) (bench/sph_rest.py: tait_rho).
+Measured with the code of this commit (1 rank), see bench/RESULTS_sph_rest.md.
+"""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+import sph_rest  # noqa: E402
+
+
+def test_pure_fluid_column_at_rest_for_one_second():
+    """Pure water between walls 2h thick (wall extrapolate), dx = 2 mm, h = 2 dx, c0 = 10 m/s,
+    pback auto (rho0 c0^2 / 100 = 1000 Pa), hydrostatic start, 1000 damped steps, then
+    10000 free steps of 1e-4 s = 1.0 s.  At rest means the kinetic energy does not grow:
+    max KE over the free second < 1e-12 J and max |v| < 1e-4 m/s (measured: KE 1e-15 to
+    1.2e-14 J, |v| <= 6.2e-6 m/s; the same column with pback = B = rho0 c0^2/7 went unstable
+    after 0.3 s, KE 3e-7 J)."""
+    r = sph_rest.column(steps=10000, extra="pback auto", every=1000, dx=2e-3, c0=10.0,
+                        mu=1e-3, dt=1e-4)
+    print("KE", r["ke"], "vmax", r["vmax"])
+    assert r["time"][-1] == pytest.approx(1.0)
+    assert max(r["ke"]) < 1e-12
+    assert max(r["vmax"]) < 1e-4
+
+
+BEDS = [(1, 0.45, False), (2, 0.38, False), (3, 0.55, True)]
+
+
+@pytest.mark.parametrize("seed,eps,clumps", BEDS)
+def test_random_bed_hydrostatic_gradient_and_slab_buoyancy(seed, eps, clumps):
+    """Fluid over a random bed (spheres D = 1.5 mm, or 80 % clumps of D = 1.5 mm spheres) at
+    nominal porosity eps, settled 600 damped steps, then averaged over 400 (still damped):
+    - layer-averaged gradient -dp/dz = rho_f(z) g within 1 % in the bed interior (2h from the
+      wall and from the bed surface) and in the pure fluid above (h from the surface and top);
+    - the vertical pressure force on each 3 mm slab of grains, the slab touching the bottom
+      wall included, within 5 % of Archimedes sum_k V_k rho_f(z_k) g, the total within 1 %.
+    Measured: seed 1 (eps 0.45) gradient 1.0023 / 0.9996 with pback 1000, slabs 0.970-1.010,
+    total 0.991; seed 3 (clumps, 0.55): 0.9986 / 1.0001, slabs 0.9875-1.005, total 0.997.
+    Before (mixture-volume form, Shepard pressure eps m / rhobar at the grains; same scene,
+    pback 0): see bench/RESULTS_sph_rest.md."""
+    r = sph_rest.bed(seed=seed, eps=eps, clumps=clumps, extra="pback auto", n1=600, n2=400,
+                     free=False)
+    print({k: v for k, v in r.items() if k not in ("ke", "vmax")})
+    assert r["eps_nominal"] == pytest.approx(eps, abs=0.01)
+    assert r["slope_bed"] == pytest.approx(1.0, abs=0.01)
+    assert r["slope_fluid"] == pytest.approx(1.0, abs=0.01)
+    slabs = np.array(r["slabs"])
+    assert len(slabs) == 10
+    assert np.abs(slabs - 1).max() < 0.05, slabs
+    assert r["total"] == pytest.approx(1.0, abs=0.01)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 12, open: over a random bed the fluid is not yet "
+                   "at rest after the settling damping is removed (slow growth, fastest at the "
+                   "bed surface; bench/RESULTS_sph_rest.md)")
+def test_random_bed_kinetic_energy_bounded_without_damping():
+    """Random bed, seed 1, eps 0.45, pback auto: after 600 damped steps, 2000 free steps.
+    Bounded means the kinetic energy at the end is below 10 times its value 250 steps after
+    the damping is removed.  Measured: grows exponentially (e-fold about 100 steps at
+    pback 0 and 90 Pa, about 400 steps at pback 1000 Pa) from 1e-12 J."""
+    r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto", n1=600, n2=2000)
+    print("KE", r["ke"])
+    assert r["ke"][-1] < 10 * r["ke"][1]
