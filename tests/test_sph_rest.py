@@ -44,10 +44,12 @@ def test_random_bed_hydrostatic_gradient_and_slab_buoyancy(seed, eps, clumps):
       wall and from the bed surface) and in the pure fluid above (h from the surface and top);
     - the vertical pressure force on each 3 mm slab of grains, the slab touching the bottom
       wall included, within 5 % of Archimedes sum_k V_k rho_f(z_k) g, the total within 1 %.
-    Measured: seed 1 (eps 0.45) gradient 1.0023 / 0.9996 with pback 1000, slabs 0.970-1.010,
-    total 0.991; seed 3 (clumps, 0.55): 0.9986 / 1.0001, slabs 0.9875-1.005, total 0.997.
-    Before (mixture-volume form, Shepard pressure eps m / rhobar at the grains; same scene,
-    pback 0): see bench/RESULTS_sph_rest.md."""
+    Measured (bed / fluid gradient, slabs, total): seed 1 (0.45) 1.0007 / 1.0005,
+    0.988-1.006, 0.9976; seed 2 (0.38) 0.9953 / 1.0002, 0.990-1.007, 0.9969; seed 3 (clumps,
+    0.55) 0.9986 / 1.0001, 0.987-1.005, 0.9971.  Before (mixture-volume form, Shepard pressure
+    eps m / rhobar at the grains, sum_j m_j W_ij density; seed 1, pback 0): 0.987 / 0.991,
+    0.976-1.008, 0.995, and the fluid moved at 1.3 mm/s rms under the damping
+    (bench/RESULTS_sph_rest.md)."""
     r = sph_rest.bed(seed=seed, eps=eps, clumps=clumps, extra="pback auto", n1=600, n2=400,
                      free=False)
     print({k: v for k, v in r.items() if k not in ("ke", "vmax")})
@@ -66,8 +68,8 @@ def test_random_bed_hydrostatic_gradient_and_slab_buoyancy(seed, eps, clumps):
 def test_random_bed_kinetic_energy_bounded_without_damping():
     """Random bed, seed 1, eps 0.45, pback auto: after 600 damped steps, 2000 free steps.
     Bounded means the kinetic energy at the end is below 10 times its value 250 steps after
-    the damping is removed.  Measured: grows exponentially (e-fold about 100 steps at
-    pback 0 and 90 Pa, about 400 steps at pback 1000 Pa) from 1e-12 J."""
+    the damping is removed.  Measured: KE 1.7e-11 J 250 steps after release, 5.6e-7 J at the
+    end (exponential, e-fold about 100 steps; about 400 steps with pback 1000 Pa)."""
     r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto", n1=600, n2=2000)
     print("KE", r["ke"])
     assert r["ke"][-1] < 10 * r["ke"][1]
