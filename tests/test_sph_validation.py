@@ -183,7 +183,9 @@ def test_hydrostatic_with_fixed_grains_and_archimedes(tmp_path):
     grains is sum_k V_k rho_f(z_k) g, rho_f(z) the compressed Tait density (it rises by 4.6 %
     over the 48 mm column at c0 = 3 m/s).  Measured (2 ranks, 1200 steps, 24 s): eps 0.4503;
     layer-averaged slope 0.9972-1.0013 rho_f g over three windows; grain force 1.0009-1.0016
-    of sum V rho_f(z) g from step 600 on.
+    of sum V rho_f(z) g from step 600 on.  With the grains' share of the mixture force and
+    number-density summation (issue 12; tolerances unchanged): slope 0.9997-1.0033, grain
+    force 0.9997-1.0006 (15 s: no grain-grain pairs in the list).
     With h = D (an earlier version, h = 2 mm) the pressure carries a pattern locked to the
     grain lattice and the layer slope scattered 0.94-1.07 with the fit window."""
     from conftest import parse_thermo
