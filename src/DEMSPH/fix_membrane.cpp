@@ -574,9 +574,7 @@ DEMSPH_GRID_CLONES void FixMembrane::grid_pass(double p)
   const double *__restrict X = G[PX], *__restrict Y = G[PY], *__restrict Z = G[PZ];
   const double *__restrict gvx = G[VX], *__restrict gvy = G[VY], *__restrict gvz = G[VZ];
   double *__restrict f0x = G[F0X], *__restrict f0y = G[F0Y], *__restrict f0z = G[F0Z];
-  double *__restrict drx = G[DRX], *__restrict dry = G[DRY], *__restrict drz = G[DRZ];
   double *__restrict lir = G[IR], *__restrict Lr = G[LR];
-  double *__restrict dux = G[DUX], *__restrict duy = G[DUY], *__restrict duz = G[DUZ];
   double *__restrict liu = G[IU], *__restrict Lu = G[LU];
   double *__restrict avx = G[AVX], *__restrict avy = G[AVY], *__restrict avz = G[AVZ];
   double *__restrict inn = G[INN], *__restrict arp = G[ARP], *__restrict rad = G[RAD];
@@ -613,16 +611,13 @@ DEMSPH_GRID_CLONES void FixMembrane::grid_pass(double p)
         const double dx = X[g + 1] - px, dy = Y[g + 1] - py, dz = Z[g + 1] - pz;
         const double L = sqrt(dx * dx + dy * dy + dz * dz);
         const double li = 1.0 / (L + tiny);
-        drx[g] = dx;
-        dry[g] = dy;
-        drz[g] = dz;
         lir[g] = li;
         Lr[g] = L;
       }
       // the left neighbour of column 0 is column ncol - 1: its right spring in the padding
       {
-        double *a[5] = {drx, dry, drz, lir, Lr};
-        for (int q = 0; q < 5; q++) a[q][r * W] = a[q][r * W + ncol];
+        double *a[2] = {lir, Lr};
+        for (int q = 0; q < 2; q++) a[q][r * W] = a[q][r * W + ncol];
       }
       if (damp)
 #pragma GCC ivdep
@@ -643,9 +638,6 @@ DEMSPH_GRID_CLONES void FixMembrane::grid_pass(double p)
         const double dx = X[gu] - X[g], dy = Y[gu] - Y[g], dz = Z[gu] - Z[g];
         const double L = sqrt(dx * dx + dy * dy + dz * dz);
         const double li = 1.0 / (L + tiny);
-        dux[g] = dx;
-        duy[g] = dy;
-        duz[g] = dz;
         liu[g] = li;
         Lu[g] = L;
       }
@@ -749,29 +741,35 @@ DEMSPH_GRID_CLONES void FixMembrane::grid_forces()
   const int nrow = st.nrow, ncol = st.ncol;
   const double k = kspring;
   const double *__restrict f0x = G[F0X], *__restrict f0y = G[F0Y], *__restrict f0z = G[F0Z];
-  const double *__restrict drx = G[DRX], *__restrict dry = G[DRY], *__restrict drz = G[DRZ];
+  // the spring vectors d from the positions (the right spring of slot g: X[g+1] - X[g],
+  // the up spring: X[g+W] - X[g]), the same subtractions as in grid_pass
+  const double *__restrict X = G[PX], *__restrict Y = G[PY], *__restrict Z = G[PZ];
   const double *__restrict lir = G[IR], *__restrict liu = G[IU];
-  const double *__restrict dux = G[DUX], *__restrict duy = G[DUY], *__restrict duz = G[DUZ];
   double *__restrict Fx = G[FX], *__restrict Fy = G[FY], *__restrict Fz = G[FZ];
   for (int r = rlo; r <= rhi; r++) {
     const int b = r * W + 1;
     const double kr = k * ltrow[r], kd = (r > 0) ? k * lz[r - 1] : 0.0, ku = k * lz[r];
     const double sd = (r > 0) ? 1.0 : 0.0, su = (r + 1 < nrow) ? 1.0 : 0.0;
     const int od = (r > 0) ? W : 0;    // offset of the lower neighbour (row 0: itself, masked)
+    const int ou = (r + 1 < nrow) ? W : 0;    // of the upper one (top row: itself, masked)
 #pragma GCC ivdep
     for (int c = 0; c < ncol; c++) {
       const int g = b + c, gl = g - 1, gd = g - od;
-      const double dlx = -drx[gl], dly = -dry[gl], dlz = -drz[gl];
+      const double drx = X[g + 1] - X[g], dry = Y[g + 1] - Y[g], drz = Z[g + 1] - Z[g];
+      const double drxl = X[g] - X[gl], dryl = Y[g] - Y[gl], drzl = Z[g] - Z[gl];    // of the left one
+      const double duxd = X[g] - X[gd], duyd = Y[g] - Y[gd], duzd = Z[g] - Z[gd];    // of the lower one
+      const double duxg = X[g + ou] - X[g], duyg = Y[g + ou] - Y[g], duzg = Z[g + ou] - Z[g];
+      const double dlx = -drxl, dly = -dryl, dlz = -drzl;
       // unit vectors d / |d| (the products of the right and up springs of the grid pass)
-      const double urx = drx[g] * lir[g], ury = dry[g] * lir[g], urz = drz[g] * lir[g];
-      const double ulx = -(drx[gl] * lir[gl]), uly = -(dry[gl] * lir[gl]), ulz = -(drz[gl] * lir[gl]);
-      const double ddx = sd * -dux[gd], ddy = sd * -duy[gd], ddz = sd * -duz[gd];
-      const double udx = sd * -(dux[gd] * liu[gd]), udy = sd * -(duy[gd] * liu[gd]), udz = sd * -(duz[gd] * liu[gd]);
-      const double dux_ = su * dux[g], duy_ = su * duy[g], duz_ = su * duz[g];
-      const double uux_ = su * (dux[g] * liu[g]), uuy_ = su * (duy[g] * liu[g]), uuz_ = su * (duz[g] * liu[g]);
-      Fx[g] = f0x[g] + k * (dlx + drx[g] + ddx + dux_) - kr * (ulx + urx) - kd * udx - ku * uux_;
-      Fy[g] = f0y[g] + k * (dly + dry[g] + ddy + duy_) - kr * (uly + ury) - kd * udy - ku * uuy_;
-      Fz[g] = f0z[g] + k * (dlz + drz[g] + ddz + duz_) - kr * (ulz + urz) - kd * udz - ku * uuz_;
+      const double urx = drx * lir[g], ury = dry * lir[g], urz = drz * lir[g];
+      const double ulx = -(drxl * lir[gl]), uly = -(dryl * lir[gl]), ulz = -(drzl * lir[gl]);
+      const double ddx = sd * -duxd, ddy = sd * -duyd, ddz = sd * -duzd;
+      const double udx = sd * -(duxd * liu[gd]), udy = sd * -(duyd * liu[gd]), udz = sd * -(duzd * liu[gd]);
+      const double dux_ = su * duxg, duy_ = su * duyg, duz_ = su * duzg;
+      const double uux_ = su * (duxg * liu[g]), uuy_ = su * (duyg * liu[g]), uuz_ = su * (duzg * liu[g]);
+      Fx[g] = f0x[g] + k * (dlx + drx + ddx + dux_) - kr * (ulx + urx) - kd * udx - ku * uux_;
+      Fy[g] = f0y[g] + k * (dly + dry + ddy + duy_) - kr * (uly + ury) - kd * udy - ku * uuy_;
+      Fz[g] = f0z[g] + k * (dlz + drz + ddz + duz_) - kr * (ulz + urz) - kd * udz - ku * uuz_;
     }
   }
 }

@@ -66,8 +66,8 @@ class FixMembrane : public Fix {
   enum {
     PX, PY, PZ, VX, VY, VZ,           // positions and velocities of the local and ghost nodes
     F0X, F0Y, F0Z,                    // pressure + dashpot force
-    DRX, DRY, DRZ, IR, LR,            // right spring: d, 1 / |d|, |d|
-    DUX, DUY, DUZ, IU, LU,            // up spring
+    IR, LR,                           // right spring: 1 / |d|, |d| (d from the positions)
+    IU, LU,                           // up spring
     AVX, AVY, AVZ, INN,               // area vector A n, inner fraction (r - r_m) / r
     ARP, RAD,                         // radial projection of the inner area, radius
     CV, CA,                           // cell volume and area
