@@ -211,6 +211,26 @@ def test_volume_of_the_undeformed_membrane_is_the_polygonal_prism(tmp_path, boun
     assert r["c_tx[13]"] == 50e3
 
 
+@pytest.mark.parametrize("half", [14.5e-3, 14.0e-3])
+def test_membrane_in_a_tight_periodic_box(tmp_path, half):
+    """A box periodic in x and y of side 2 * half around the membrane (centre radius RC =
+    12.935 mm): each node is taken as its image nearest the axis, right while every node is
+    within half a box length of the axis; the rule checked is RC < 0.45 L.  L = 29 mm
+    (0.45 L = 13.05 mm): the volume is the polygonal prism's to 1e-12; L = 28 mm (12.6 mm):
+    an error naming the limit."""
+    write_scene(tmp_path / "scene.data")
+    box = (f"change_box all x final {-half} {half} y final {-half} {half} units box\n")
+    text = (SCENE.replace("boundary f f f", "boundary p p f").replace("group memb type 2", box + "group memb type 2")
+            + FIXMB.format(p=50e3) + CTX + "run 0\n")
+    if RC < 0.45 * 2 * half:
+        r = rows(run_lmp(text, tmp_path), "c_tx[1]")[-1]
+        assert r["c_tx[1]"] == pytest.approx(polygon_cylinder(RC, NCOL, H, 0.5 * DM), rel=1e-12)
+    else:
+        with pytest.raises(RuntimeError) as e:
+            run_lmp(text, tmp_path)
+        assert "must stay within 0.45 of a periodic box length" in str(e.value)
+
+
 @pytest.mark.parametrize("boundary", ["f f f", "p p f"])
 def test_pressure_on_an_empty_membrane(tmp_path, boundary):
     """Without grains: every interior node gets -P A (RC - r_m)/RC along the outward radius

@@ -331,10 +331,11 @@ void FixMembrane::setup_pre_force(int)
                "the top row encloses a signed area {}", id, st.xc, st.yc, st.top_area);
   double rmax = 0.0;
   for (int r = 0; r < st.nrow; r++) rmax = MAX(rmax, st.rrow[r]);
-  if ((domain->xperiodic && 2.0 * rmax >= 0.5 * domain->xprd) ||
-      (domain->yperiodic && 2.0 * rmax >= 0.5 * domain->yprd))
-    error->all(FLERR, "Fix membrane {}: the membrane (radius {}) must fit in a quarter of a periodic box "
-               "length ({} x {})", id, rmax, domain->xprd, domain->yprd);
+  // the image nearest the axis is the node itself while every node is within half a
+  // periodic length of the axis; 0.45 leaves room for the nodes beyond their row's mean
+  if ((domain->xperiodic && rmax >= 0.45 * domain->xprd) || (domain->yperiodic && rmax >= 0.45 * domain->yprd))
+    error->all(FLERR, "Fix membrane {}: the membrane (mean row radius up to {}) must stay within 0.45 of a "
+               "periodic box length ({} x {}) from the axis", id, rmax, domain->xprd, domain->yprd);
 }
 
 void FixMembrane::pre_force(int)
@@ -407,7 +408,7 @@ void FixMembrane::update_state()
    the positions (and velocities) of the local and ghost nodes into the grid arrays, by tag
    (slot g = row W + col + 1, W = ncol + 2; the padding columns 0 and ncol + 1 repeat
    columns ncol - 1 and 0).  In a box periodic in x or y a node's position is taken as the
-   image nearest the axis (the membrane fits in half the box: checked at set-up), so no
+   image nearest the axis (every node within 0.45 of a periodic length of the axis: checked at set-up), so no
    Domain::closest_image per neighbour.  Records the owned nodes and the rows they are in.
 ------------------------------------------------------------------------- */
 
