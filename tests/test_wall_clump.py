@@ -554,6 +554,8 @@ BAD = [
     ("kn 5e6 kt 5e6 mu 0.5 zplane 0 NULL motion servo 1e4 1.5 0.1 area 1", "ALPHA 1.5"),
     ("kn 5e6 kt 5e6 mu 0.5 zplane 0 NULL centre 0 0", "zcylinder only"),
     ("kn 5e6 kt 5e6 mu 0.5 zplane 0 NULL dtcheck maybe", "dtcheck value maybe"),
+    ("kn 5e6 kt 5e6 mu 0.5 zplane 0 NULL dtsafety 1.5", "dtsafety value 1.5"),
+    ("kn 5e6 kt 5e6 mu 0.5 zplane 0 NULL dtsafety 0", "dtsafety value 0"),
     ("kn 5e6 kt 5e6 mu 0.5 zplane 0 NULL bogus 1", "Unknown fix wall/clump keyword bogus"),
     ("file khalili2024.demsph sand zplane 0 NULL", "Material sand not found"),
 ]
@@ -595,5 +597,42 @@ fix nve all nve/integrate
             L.command("run 0")
         L.command("fix w all wall/clump kn 5e8 kt 5e8 mu 0.5 zplane 0 NULL property none dtcheck warn")
         L.command("run 0")
+    finally:
+        L.close()
+
+
+def test_dtsafety_scales_the_wall_limit():
+    """The wall's limit is dtsafety x 2/sqrt(k w) (doc/fix_wall_clump.rst): for one sphere
+    (w = 1/m + r^2/I = 3.5/m for a solid sphere, k = kn) the guard's binding limit
+    f_DEMSPH_DTGUARD is 0.5 x 2 sqrt(m / 3.5 kn) by default and 0.8 x the same with
+    dtsafety 0.8; a time step between the two runs only with dtsafety 0.8."""
+    import math
+    L = new_lammps()
+    try:
+        L.commands_string("""
+units si
+atom_style sphere
+boundary p p f
+region box block -0.01 0.01 -0.01 0.01 0 0.02
+create_box 1 box
+create_atoms 1 single 0 0 0.005
+set type 1 diameter 4.5e-3
+set type 1 density 2650
+fix nve all nve/sphere
+fix w all wall/clump kn 5e8 kt 5e8 mu 0.5 zplane 0 NULL property none
+thermo_style custom step f_DEMSPH_DTGUARD
+thermo_modify format float %.17g
+""")
+        m = 2650 * math.pi / 6 * 4.5e-3 ** 3
+        crit = 2 * math.sqrt(m / (3.5 * 5e8))
+        L.command("timestep 1e-9")
+        L.command("run 0")
+        assert thermo_of(L, ["f_DEMSPH_DTGUARD"])[0] == pytest.approx(0.5 * crit, rel=1e-12)
+        L.command(f"timestep {0.65 * crit}")
+        with pytest.raises(Exception, match="wall/clump"):
+            L.command("run 0")
+        L.command("fix w all wall/clump kn 5e8 kt 5e8 mu 0.5 zplane 0 NULL property none dtsafety 0.8")
+        L.command("run 0")
+        assert thermo_of(L, ["f_DEMSPH_DTGUARD"])[0] == pytest.approx(0.8 * crit, rel=1e-12)
     finally:
         L.close()

@@ -42,13 +42,14 @@ static const char *const WALLSTYLES[] = {"xplane", "yplane", "zplane", "zcylinde
      COEFFS = file FILE ENTRY | kn KN kt KT mu MU [dampn Z] [dampt Z]
      wallstyle = xplane|yplane|zplane LO HI | zcylinder R
      keywords: centre XC YC, motion fixed|velocity V|servo P ALPHA VMAX, area A, height H,
-               friction yes|no, property NAME|none, dtcheck error|warn|no
+               friction yes|no, property NAME|none, dtcheck error|warn|no, dtsafety S
 ------------------------------------------------------------------------- */
 
 FixWallClump::FixWallClump(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), area_var(nullptr), area_ivar(-1), history(nullptr)
 {
   const char *style = "fix wall/clump";
+  dtsafety = 0.5;
   if (narg < 6) utils::missing_cmd_args(FLERR, style, error);
 
   // contact coefficients: a material entry or inline (the parser of the package)
@@ -161,6 +162,12 @@ FixWallClump::FixWallClump(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(kw, "dtcheck") == 0) {
       need(1);
       dtlimits.mode = DEMSPH::parse_dtcheck(lmp, style, arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(kw, "dtsafety") == 0) {
+      need(1);
+      dtsafety = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (dtsafety <= 0.0 || dtsafety > 1.0)
+        error->all(FLERR, "Illegal fix wall/clump dtsafety value {}: must be in (0,1]", arg[iarg + 1]);
       iarg += 2;
     } else
       error->all(FLERR, "Unknown fix wall/clump keyword {}", kw);
@@ -319,10 +326,10 @@ void FixWallClump::init()
   MPI_Allreduce(&wmax, &allmax, 1, MPI_DOUBLE, MPI_MAX, world);
   const double k = MAX(coeffs.kn, coeffs.kt);
   if (allmax > 0.0 && k > 0.0)
-    dtlimits.add(0.5 * 2.0 / sqrt(k * allmax),
-                 fmt::format("wall contact springs, 0.5 x 2/sqrt(k w_max) with k = {:.6g}, "
+    dtlimits.add(dtsafety * 2.0 / sqrt(k * allmax),
+                 fmt::format("wall contact springs, dtsafety {:.6g} x 2/sqrt(k w_max) with k = {:.6g}, "
                              "w_max = 1/m + r^2/I of the most agile body = {:.6g}",
-                             k, allmax));
+                             dtsafety, k, allmax));
 }
 
 void FixWallClump::setup(int vflag)

@@ -76,6 +76,7 @@ class FixWallClump : public Fix {
 
   DEMSPH::ClumpGeometry geom{"Fix wall/clump"};
   DEMSPH::DtLimits dtlimits;
+  double dtsafety;    // time step must be <= dtsafety * 2 / sqrt(k w_max) (as pair granular/clump)
 
   double wall_area(int w);
   void publish_geometry();
