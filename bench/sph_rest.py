@@ -164,17 +164,7 @@ neighbor $(0.2*v_dx) bin
 compute p all pair sph/porous
 run 0
 variable rh atom 1000*(1+1000*9.81*(v_H-z)/v_B)^(1/7)
-variable mg atom mass*d_demsph_eps*v_rh/(d_demsph_rhobar+(type!=1))
-# boundary particles: m_w = rho_f(z) dx^3 with the hydrostatic density continued into the
-# wall, so that their volume m_w / rho_w (rho_w from the extrapolated pressure) is dx^3
-variable mw atom v_rh*v_dx^3
-set type 2 mass v_mw
-label it
-variable k loop {niter}
-set type 1 mass v_mg
-run 0
-next k
-jump SELF it
+{massinit}
 fix g fluid gravity 9.81 vector 0 0 -1
 fix nve fluid nve
 compute ke fluid ke
@@ -207,9 +197,27 @@ def grain_volume(D, clumps):
     return union_volume(0.5 * D, 0.5 * 0.2 * D)
 
 
+# the saturated start (doc/set_sph.rst): fluid masses eps rho_f(z) / sigma, boundary masses
+# rho_f(z) dx^3 with the hydrostatic density continued into the wall (their volume m_w / rho_w,
+# rho_w from the extrapolated pressure, is then dx^3)
+ITERATE = r"""set_sph all saturate hydrostatic 0 0 ${{H}} boundary $(v_dx^3) iterate {niter}
+"""
+# equal masses: keep a fluid particle with probability eps (its number density then follows
+# the porosity), all of mass rho_f(z) dx^3
+EQUAL = r"""variable keep atom (type==1)*(random(0,1,{seed2})>d_demsph_eps)
+group gone variable keep
+delete_atoms group gone
+group fluid type 1
+variable mq atom v_rh*v_dx^3
+set type 1 mass v_mq
+run 0
+"""
+
+
 def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4e-3,
         D=1.5e-3, L=12e-3, H=48e-3, Hb=30e-3, c0=3.0, mu=0.05, dt=1e-4, gam=1.6e-3,
-        every=250, nprocs=1, slab=3e-3, keep=None, niter=12, drag=False, free=True):
+        every=250, nprocs=1, slab=3e-3, keep=None, niter=30, drag=False, free=True,
+        masses="iterate"):
     V = grain_volume(D, clumps)
     zlo = 0.5 * D     # spheres touching the bottom wall at most
     ngrain = int(round((1 - eps) * L * L * Hb / V))
@@ -223,9 +231,13 @@ def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4
         prop = "property none"
     inp = BED.format(clfix=clfix, dx=dx, h=h, L=L, H=H, Hb=Hb, zlo=zlo, ngrain=ngrain,
                      seed=seed, grainset=grainset, c0=c0, mu=mu, prop=prop, extra=extra,
-                     every=every, dt=dt, gam=gam, n1=n1, n2=n2, niter=niter,
+                     every=every, dt=dt, gam=gam, n1=n1, n2=n2,
+                     massinit=(ITERATE.format(niter=niter) if masses == "iterate"
+                               else EQUAL.format(seed2=seed + 1000)),
                      unfix="unfix damp" if free else "",
                      drag=f"fix drag grains sph/drag mu 1e-3 {'property none' if not clumps else ''}" if drag else "")
+    if keep:
+        Path(str(keep) + ".in").write_text(inp)
     with tempfile.TemporaryDirectory() as wd:
         log, t = _lmp(inp, wd, nprocs)
         d = _dump(Path(wd) / "final.dump")
@@ -283,6 +295,9 @@ def main(argv=None):
     ap.add_argument("--bed-dt", type=float, default=1e-4)
     ap.add_argument("--damped", action="store_true", help="bed: keep the damping while averaging")
     ap.add_argument("--drag", action="store_true", help="bed: fix sph/drag on the (fixed) grains")
+    ap.add_argument("--c0", type=float, default=None, help="bed: sound speed (default 3 m/s)")
+    ap.add_argument("--g", type=float, default=None, help="bed: gravity (default 9.81)")
+    ap.add_argument("--masses", default="iterate", choices=["iterate", "equal"])
     ap.add_argument("--keep", default=None, help="write the LAMMPS log to this file")
     ap.add_argument("--dx", type=float, default=1e-3)
     ap.add_argument("--dt", type=float, default=1e-5)
@@ -296,7 +311,7 @@ def main(argv=None):
             print(f"t = {t:.4f} s  KE = {k:.3e} J  max|v| = {v:.3e} m/s")
         print(f"wall time {r['wall_s']:.1f} s")
     else:
-        r = bed(a.seed, a.eps, a.clumps, a.pair_extra, a.n1, a.n2, nprocs=a.np, dt=a.bed_dt, keep=a.keep, drag=a.drag, free=not a.damped,
+        r = bed(a.seed, a.eps, a.clumps, a.pair_extra, a.n1, a.n2, nprocs=a.np, dt=a.bed_dt, keep=a.keep, drag=a.drag, free=not a.damped, masses=a.masses, **({"c0": a.c0} if a.c0 else {}),
                 gam=1.6e-3 * 1e-4 / a.bed_dt)
         for k, v in r.items():
             if isinstance(v, list):

@@ -2,8 +2,8 @@
 
 The scenes are bench/sph_rest.py's (its docstring has the set-ups): fixed grains at random
 positions (overlaps allowed) in the lower 30 mm of a 12 x 12 x 48 mm column, fluid dx = 2 mm,
-h = 4 mm (2.6 D), c0 = 3 m/s, walls 2h thick with wall extrapolate, fluid masses rho0 eps dx^3
-times the hydrostatic Tait density, boundary masses rho_f(z) dx^3, pback auto.
+h = 4 mm (2.6 D), c0 = 3 m/s, walls 2h thick with wall extrapolate, fluid masses and boundary
+masses rho_f(z) dx^3 by set_sph saturate (eps rho_f / sigma), pback auto.
 Reference: rho_f(z) is the hydrostatic Tait density with rho(H) = rho0,
 rho^6 = rho0^6 + 6 rho0^7 g (H - z) / (7B) (bench/sph_rest.py: tait_rho).
 Measured with the code of this commit (1 rank), see bench/RESULTS_sph_rest.md.
@@ -44,9 +44,11 @@ def test_random_bed_hydrostatic_gradient_and_slab_buoyancy(seed, eps, clumps):
       wall and from the bed surface) and in the pure fluid above (h from the surface and top);
     - the vertical pressure force on each 3 mm slab of grains, the slab touching the bottom
       wall included, within 5 % of Archimedes sum_k V_k rho_f(z_k) g, the total within 1 %.
-    Measured (bed / fluid gradient, slabs, total): seed 1 (0.45) 1.0007 / 1.0005,
-    0.988-1.006, 0.9976; seed 2 (0.38) 0.9953 / 1.0002, 0.990-1.007, 0.9969; seed 3 (clumps,
-    0.55) 0.9986 / 1.0001, 0.987-1.005, 0.9971.  Before (mixture-volume form, Shepard pressure
+    Measured (bed / fluid gradient, slabs, total), masses by set_sph saturate: seed 1 (0.45)
+    1.0026 / 1.0012, 0.998-1.002, 1.0014; seed 2 (0.38) 1.0038 / 1.0013, 1.0007-1.0031, 1.0021;
+    seed 3 (clumps, 0.55) 1.0024 / 1.0012, 0.999-1.002, 1.0010 (with the former in-script
+    masses from the linearised Tait density: 1.0007 / 1.0005, 0.988-1.006, 0.9976; seed 2
+    0.9953 / 1.0002, 0.990-1.007, 0.9969; seed 3 0.9986 / 1.0001, 0.987-1.005, 0.9971).  Before (mixture-volume form, Shepard pressure
     eps m / rhobar at the grains, sum_j m_j W_ij density; seed 1, pback 0): 0.987 / 0.991,
     0.976-1.008, 0.995, and the fluid moved at 1.3 mm/s rms under the damping
     (bench/RESULTS_sph_rest.md)."""
@@ -68,8 +70,9 @@ def test_random_bed_hydrostatic_gradient_and_slab_buoyancy(seed, eps, clumps):
 def test_random_bed_kinetic_energy_bounded_without_damping():
     """Random bed, seed 1, eps 0.45, pback auto: after 600 damped steps, 2000 free steps.
     Bounded means the kinetic energy at the end is below 10 times its value 250 steps after
-    the damping is removed.  Measured: KE 1.7e-11 J 250 steps after release, 5.6e-7 J at the
-    end (exponential, e-fold about 100 steps; about 400 steps with pback 1000 Pa)."""
+    the damping is removed.  Measured: KE 4.7e-13 J 250 steps after release, 8.0e-9 J at the
+    end (exponential, e-fold about 100 steps; about 400 steps with pback 1000 Pa; the
+    diagnosis so far is in doc/pair_sph_porous.rst, "Known limitation")."""
     r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto", n1=600, n2=2000)
     print("KE", r["ke"])
     assert r["ke"][-1] < 10 * r["ke"][1]

@@ -20,6 +20,7 @@
 #include "pair_granular_clump.h"
 #include "pair_sph_porous.h"
 #include "set_clump.h"
+#include "set_sph.h"
 
 #include <cstdlib>
 #include <cstring>
@@ -69,6 +70,10 @@ static Fix *membrane_boundary_creator(LAMMPS *lmp, int argc, char **argv)
 static Command *set_clump_creator(LAMMPS *lmp)
 {
   return new SetClump(lmp);
+}
+static Command *set_sph_creator(LAMMPS *lmp)
+{
+  return new SetSPH(lmp);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -153,5 +158,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "set_clump";
   plugin.info = "DEMSPH clump geometry, orientation and union mass";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &set_clump_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "command";
+  plugin.name = "set_sph";
+  plugin.info = "DEMSPH saturated start of a pore fluid (masses from porosity, hydrostatic)";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &set_sph_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -696,6 +696,10 @@ void *PairSPHPorous::extract(const char *str, int &dim)
   if (strcmp(str, "epsmin") == 0) return (void *) &epsmin;
   if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
   if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
+  if (strcmp(str, "gravity") == 0) {
+    dim = 1;
+    return (void *) gvec;
+  }
   if (strcmp(str, "role") == 0) {
     dim = 1;
     return (void *) role;
