@@ -187,14 +187,16 @@ def test_reissued_pair_style_starts_from_the_defaults():
     """pair_style sph/porous issued twice: the second command (h, rho0, c0, mu only) must not
     keep lambda, pback, epsmin or dtcheck of the first.  Checked through extract (lambda from
     mu: 10 mu / (rho0 h c0)) and through the time-step guard (dtcheck back to error)."""
-    L = _commands(fluid_box(extra="lambda 0.5 pback 1000 epsmin 0.5 dtcheck warn wall extrapolate "
+    L = _commands(fluid_box(extra="lambda 0.5 alpha 0.3 pback 1000 epsmin 0.5 dtcheck warn wall extrapolate "
                             "gravity 0 0 -9.81 viscosity approaching"))
     try:
         assert L.extract_pair("lambda") == pytest.approx(0.5)
+        assert L.extract_pair("alpha") == pytest.approx(0.3)
         assert L.extract_pair("pback") == pytest.approx(1000.0)
         L.command("pair_style sph/porous h 1.5e-3 rho0 1000 c0 10 mu 1e-3")
         assert L.extract_pair("lambda") == pytest.approx(10 * 1e-3 / (1000 * 1.5e-3 * 10))
         assert L.extract_pair("pback") == 0.0
+        assert L.extract_pair("alpha") == 0.0
         assert L.extract_pair("epsmin") == pytest.approx(0.2)
         L.command("run 0")
         n = L.extract_global("nlocal")
@@ -299,3 +301,62 @@ def test_restart_keeps_an_explicit_property_name(tmp_path):
     ea, eb = read_dump(tmp_path / "a.dump"), read_dump(tmp_path / "b.dump")
     np.testing.assert_allclose(eb["d_demsph_eps"], ea["d_demsph_eps"], rtol=1e-14)
     assert ea["d_demsph_eps"].max() == pytest.approx(1 - union_volume(R, a) / s**3, rel=0.01)
+
+
+# ------------------------------------------------------------------ artificial viscosity
+TWO = """
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+comm_modify vel yes
+region box block 0 0.02 0 0.02 0 0.02
+create_box 1 box
+create_atoms 1 single 0.009 0.01 0.01 units box
+create_atoms 1 single 0.011 0.01 0.01 units box
+set type 1 diameter 0
+set type 1 mass 1e-6
+pair_style sph/porous h 1.5e-3 rho0 1000 c0 10 {visc}
+pair_coeff * * fluid
+velocity all set {vx} 0 0 sum no
+velocity all set {vx2} 0 0 sum yes
+group a id 1
+velocity a set {va} 0 0
+run 0
+"""
+
+
+def _fx(visc, va):
+    L = _commands(TWO.format(visc=visc, vx=0.0, vx2=0.0, va=va))
+    try:
+        return float(L.numpy.extract_atom("f")[:L.extract_global("nlocal")][0, 0])
+    finally:
+        L.close()
+
+
+def test_alpha_acts_on_approaching_pairs_only_and_linearly():
+    """Two fluid particles 2 mm apart (h = 1.5 mm), atom 1 moving at +-0.01 m/s towards / away
+    from atom 2.  With lambda 0 the viscous force is alpha's alone: zero when they recede
+    (the force equals the pressure force of the same positions), and for approaching ones
+    proportional to alpha (alpha 0.6 gives twice the extra force of 0.3) and opposed to the
+    relative velocity."""
+    p0 = _fx("lambda 0", 0.0)
+    assert _fx("lambda 0 alpha 0.3", -0.01) == pytest.approx(p0, rel=1e-14, abs=1e-18)   # receding
+    d3 = _fx("lambda 0 alpha 0.3", 0.01) - p0
+    d6 = _fx("lambda 0 alpha 0.6", 0.01) - p0
+    assert d3 < 0.0                      # atom 1 moving +x towards atom 2 is slowed
+    assert d6 == pytest.approx(2 * d3, rel=1e-12)
+    # with a physical viscosity on all pairs alpha adds to it on approaching pairs only
+    dl = _fx("lambda 0.1", 0.01) - p0
+    assert _fx("lambda 0.1 alpha 0.3", 0.01) - p0 == pytest.approx(dl + d3, rel=1e-12)
+    assert _fx("lambda 0.1 alpha 0.3", -0.01) - p0 == pytest.approx(-dl, rel=1e-12)
+
+
+def test_alpha_enters_the_viscous_time_step_limit(tmp_path):
+    """nu = (lambda + alpha) h c0 / 10: alpha 100 (and lambda 6.7e-4 from mu 1e-3) gives
+    nu = 0.150001 m2/s and the viscous limit 0.125 h^2 / nu = 1.87499e-6 s < 1e-5 s: the run
+    stops at its start naming it (without alpha the limit would be 0.42 s)."""
+    msg = _error(fluid_box(extra="alpha 100") + "run 10\n", tmp_path)
+    assert "viscous limit" in msg and "1.87499e-06" in msg and "(lambda + alpha)" in msg, msg
+    msg = _error(fluid_box(extra="alpha -1") + "run 10\n", tmp_path)
+    assert "alpha -1" in msg, msg

@@ -76,3 +76,17 @@ def test_random_bed_kinetic_energy_bounded_without_damping():
     r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto", n1=600, n2=2000)
     print("KE", r["ke"])
     assert r["ke"][-1] < 10 * r["ke"][1]
+
+
+def test_random_bed_alpha_delays_the_drift():
+    """The documented mitigation (doc/pair_sph_porous.rst, Known limitation): alpha 0.3
+    (artificial viscosity on approaching pairs), same bed as above, 600 damped + 3000 free
+    steps.  The kinetic energy must decay after the release: at the end below a tenth of its
+    value 500 steps after release, and never above that value.  Measured: 1.05e-13 J at 500,
+    1.5e-15 J at 3000 (without alpha: 4.7e-13 J at 250, 8.0e-9 J at 2000); growth resumes after
+    about 3500 steps (3.8e-13 J at 6000), which is why the strict xfail above stays."""
+    r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto alpha 0.3", n1=600, n2=3000, every=500)
+    ke = r["ke"]
+    print("KE", ke)
+    assert ke[-1] < 0.1 * ke[1]
+    assert max(ke[2:]) < ke[1]

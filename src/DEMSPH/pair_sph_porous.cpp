@@ -117,7 +117,7 @@ void PairSPHPorous::grow_grain()
 
 void PairSPHPorous::set_defaults()
 {
-  h = rho0 = c0 = mu = lambda = 0.0;
+  h = rho0 = c0 = mu = lambda = alpha = 0.0;
   epsmin = 0.2;
   pback = 0.0;
   pback_auto = 0;
@@ -131,7 +131,7 @@ void PairSPHPorous::set_defaults()
 }
 
 /* ----------------------------------------------------------------------
-   pair_style sph/porous h H rho0 R c0 C mu MU [lambda L] [viscosity all|approaching]
+   pair_style sph/porous h H rho0 R c0 C mu MU [lambda L] [alpha A] [viscosity all|approaching]
                          [wall summation|extrapolate] [gravity gx gy gz] [pback P]
                          [epsmin E] [property NAME|none] [dtcheck error|warn|no]
 ------------------------------------------------------------------------- */
@@ -161,6 +161,9 @@ void PairSPHPorous::settings(int narg, char **arg)
       lambda = utils::numeric(FLERR, val, false, lmp);
       if (lambda < 0.0) error->all(FLERR, "Illegal pair_style sph/porous lambda {}: must be >= 0", val);
       lambda_set = 1;
+    } else if (strcmp(kw, "alpha") == 0) {
+      alpha = utils::numeric(FLERR, val, false, lmp);
+      if (alpha < 0.0) error->all(FLERR, "Illegal pair_style sph/porous alpha {}: must be >= 0", val);
     } else if (strcmp(kw, "viscosity") == 0) {
       if (strcmp(val, "all") == 0) visc_all = 1;
       else if (strcmp(val, "approaching") == 0) visc_all = 0;
@@ -288,11 +291,11 @@ void PairSPHPorous::init_style()
   dtlimits.mode = dtcheck;
   dtlimits.clear();
   dtlimits.add(0.25 * h / c0, "acoustic limit 0.25 h/c0");
-  const double nu = lambda * h * c0 / 10.0;
+  const double nu = (lambda + alpha) * h * c0 / 10.0;
   if (nu > 0.0)
     dtlimits.add(0.125 * h * h / nu,
-                 fmt::format("viscous limit 0.125 h^2/nu, nu = lambda h c0/10 = {:.6g} (mu/rho0 "
-                             "when mu is given)", nu));
+                 fmt::format("viscous limit 0.125 h^2/nu, nu = (lambda + alpha) h c0/10 = {:.6g} "
+                             "(lambda = 10 mu / (rho0 h c0) when mu is given)", nu));
 }
 
 /* ----------------------------------------------------------------------
@@ -544,12 +547,14 @@ void PairSPHPorous::compute(int eflag, int vflag)
       double w, fdw;
       kernel.w_and_grad(sqrt(rsq), w, fdw);    // grad_i W_ij = (dx, dy, dz) fdw
       double s = -vi * vol(j) * (pf[i] + pf[j]) * fdw;
-      if (lambda > 0.0) {
+      if (lambda > 0.0 || alpha > 0.0) {
         const double vdx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
             (v[i][2] - v[j][2]) * dz;
-        if (visc_all || vdx < 0.0) {
+        // physical (lambda: all pairs, or approaching ones) + artificial (alpha: approaching)
+        const double coef = ((visc_all || vdx < 0.0) ? lambda : 0.0) + (vdx < 0.0 ? alpha : 0.0);
+        if (coef > 0.0) {
           const double phi = h * vdx / (rsq + eta2);
-          const double visc = -lambda * c0 * phi / (0.5 * (rho[i] + rho[j]));
+          const double visc = -coef * c0 * phi / (0.5 * (rho[i] + rho[j]));
           s -= rmass[i] * rmass[j] * visc * fdw;
         }
       }
@@ -649,24 +654,24 @@ void PairSPHPorous::read_restart(FILE *fp)
 
 void PairSPHPorous::write_restart_settings(FILE *fp)
 {
-  double d[11] = {h, rho0, c0, mu, lambda, epsmin, B, pback, gvec[0], gvec[1], gvec[2]};
+  double d[12] = {h, rho0, c0, mu, lambda, epsmin, B, pback, gvec[0], gvec[1], gvec[2], alpha};
   // the clump property: kept only if it was given explicitly (length 0 otherwise)
   const std::string prop = geom.is_explicit() ? geom.property() : std::string();
   int n[5] = {lambda_set, visc_all, dtcheck, wall_extrapolate, (int) prop.size()};
-  fwrite(d, sizeof(double), 11, fp);
+  fwrite(d, sizeof(double), 12, fp);
   fwrite(n, sizeof(int), 5, fp);
   if (n[4]) fwrite(prop.c_str(), sizeof(char), n[4], fp);
 }
 
 void PairSPHPorous::read_restart_settings(FILE *fp)
 {
-  double d[11];
+  double d[12];
   int n[5];
   if (comm->me == 0) {
-    utils::sfread(FLERR, d, sizeof(double), 11, fp, nullptr, error);
+    utils::sfread(FLERR, d, sizeof(double), 12, fp, nullptr, error);
     utils::sfread(FLERR, n, sizeof(int), 5, fp, nullptr, error);
   }
-  MPI_Bcast(d, 11, MPI_DOUBLE, 0, world);
+  MPI_Bcast(d, 12, MPI_DOUBLE, 0, world);
   MPI_Bcast(n, 5, MPI_INT, 0, world);
   std::vector<char> prop(n[4] + 1, '\0');
   if (n[4] > 0) {
@@ -675,7 +680,7 @@ void PairSPHPorous::read_restart_settings(FILE *fp)
   }
   set_defaults();
   h = d[0], rho0 = d[1], c0 = d[2], mu = d[3], lambda = d[4], epsmin = d[5], B = d[6], pback = d[7];
-  gvec[0] = d[8], gvec[1] = d[9], gvec[2] = d[10];
+  gvec[0] = d[8], gvec[1] = d[9], gvec[2] = d[10], alpha = d[11];
   lambda_set = n[0], visc_all = n[1], dtcheck = n[2], wall_extrapolate = n[3];
   if (n[4] > 0) geom.parse(prop.data());
 }
@@ -692,6 +697,7 @@ void *PairSPHPorous::extract(const char *str, int &dim)
   if (strcmp(str, "mu") == 0) return (void *) &mu;
   if (strcmp(str, "amax") == 0) return (void *) &amax;
   if (strcmp(str, "lambda") == 0) return (void *) &lambda;
+  if (strcmp(str, "alpha") == 0) return (void *) &alpha;
   if (strcmp(str, "pback") == 0) return (void *) &pback;
   if (strcmp(str, "epsmin") == 0) return (void *) &epsmin;
   if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;

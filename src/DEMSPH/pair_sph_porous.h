@@ -44,7 +44,7 @@ class PairSPHPorous : public Pair {
   DEMSPH::DtLimits dtlimits;    // acoustic and viscous limits (read by fix DEMSPH/DTGUARD)
 
  protected:
-  double h, rho0, c0, mu, lambda, epsmin, pback;
+  double h, rho0, c0, mu, lambda, alpha, epsmin, pback;
   int lambda_set, visc_all, dtcheck;    // dtcheck: DEMSPH::DTCHECK_NO, _WARN, _ERROR
   int wall_extrapolate;            // boundary pressure: 0 summation + Tait, 1 extrapolated
   double gvec[3];                  // gravity for the extrapolated wall pressure
