@@ -143,14 +143,12 @@ region box block 0 ${{L}} 0 ${{L}} $(-v_wall-0.5e-3) $(v_H+v_wall+0.5e-3) units 
 create_box 3 box
 {clfix}
 lattice sc ${{dx}} origin 0.5 0.5 0.5
-region fl block 0 ${{L}} 0 ${{L}} 0 ${{H}} units box
-region wb block 0 ${{L}} 0 ${{L}} $(-v_wall) 0 units box
-region wt block 0 ${{L}} 0 ${{L}} ${{H}} $(v_H+v_wall) units box
+{regions}
 create_atoms 1 region fl
 create_atoms 2 region wb
 create_atoms 2 region wt
+{sidewall}
 set group all diameter 1e-4
-region gr block 0 ${{L}} 0 ${{L}} {zlo} $(v_Hb-{zlo}) units box
 create_atoms 3 random {ngrain} {seed} gr
 group fluid type 1
 group grains type 3
@@ -183,11 +181,30 @@ run {n1}
 reset_timestep 0
 variable pa atom d_demsph_pf
 variable fza atom fz
-fix av all ave/atom 10 $({n2}/10) {n2} v_pa v_fza
-dump d all custom {n2} final.dump id type x y z f_av[1] f_av[2] d_demsph_rhobar d_demsph_eps radius vx vy vz d_demsph_pf
+variable fxa atom fx
+variable fya atom fy
+fix av all ave/atom 10 $({n2}/10) {n2} v_pa v_fza v_fxa v_fya
+dump d all custom {n2} final.dump id type x y z f_av[1] f_av[2] d_demsph_rhobar d_demsph_eps radius vx vy vz d_demsph_pf f_av[3] f_av[4]
 dump_modify d sort id format float %.14g first no
 run {n2}
 """
+
+
+BOX_REGIONS = r"""region fl block 0 ${{L}} 0 ${{L}} 0 ${{H}} units box
+region wb block 0 ${{L}} 0 ${{L}} $(-v_wall) 0 units box
+region wt block 0 ${{L}} 0 ${{L}} ${{H}} $(v_H+v_wall) units box
+region gr block 0 ${{L}} 0 ${{L}} {zlo} $(v_Hb-{zlo}) units box"""
+# a vertical cylinder of radius R (a membrane-like curved wall, staircase of the lattice), its
+# side wall 2h thick, plates of the same outer radius below and above
+CYL_REGIONS = r"""variable c equal {L}/2
+variable Rw equal {R}+v_wall
+region fl cylinder z ${{c}} ${{c}} {R} 0 ${{H}} units box
+region wb cylinder z ${{c}} ${{c}} ${{Rw}} $(-v_wall) 0 units box
+region wt cylinder z ${{c}} ${{c}} ${{Rw}} ${{H}} $(v_H+v_wall) units box
+region cin cylinder z ${{c}} ${{c}} {R} 0 ${{H}} side out units box
+region cout cylinder z ${{c}} ${{c}} ${{Rw}} 0 ${{H}} units box
+region ws intersect 2 cin cout
+region gr cylinder z ${{c}} ${{c}} $({R}-{zlo}) {zlo} $(v_Hb-{zlo}) units box"""
 
 
 def grain_volume(D, clumps):
@@ -217,10 +234,14 @@ run 0
 def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4e-3,
         D=1.5e-3, L=12e-3, H=48e-3, Hb=30e-3, c0=3.0, mu=0.05, dt=1e-4, gam=1.6e-3,
         every=250, nprocs=1, slab=3e-3, keep=None, niter=30, drag=False, free=True,
-        masses="iterate"):
+        masses="iterate", R=None):
     V = grain_volume(D, clumps)
     zlo = 0.5 * D     # spheres touching the bottom wall at most
-    ngrain = int(round((1 - eps) * L * L * Hb / V))
+    if R:
+        L = 2 * (R + 2 * h) + 4 * dx    # room for the side wall; the box stays periodic in x, y
+        L = dx * np.ceil(L / dx)
+    area = np.pi * R * R if R else L * L
+    ngrain = int(round((1 - eps) * area * Hb / V))
     if clumps:
         clfix = "fix cl all property/atom d2_clump 4 ghost yes"
         grainset = f"set_clump grains diameter {D} overlap 0.8 axis random {seed} density 2650"
@@ -229,7 +250,9 @@ def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4
         clfix = ""
         grainset = f"set type 3 diameter {D}\nset type 3 density 2650"
         prop = "property none"
-    inp = BED.format(clfix=clfix, dx=dx, h=h, L=L, H=H, Hb=Hb, zlo=zlo, ngrain=ngrain,
+    regions = (CYL_REGIONS if R else BOX_REGIONS).format(L=L, R=R, zlo=zlo)
+    inp = BED.format(regions=regions, sidewall="create_atoms 2 region ws" if R else "",
+                     clfix=clfix, dx=dx, h=h, L=L, H=H, Hb=Hb, zlo=zlo, ngrain=ngrain,
                      seed=seed, grainset=grainset, c0=c0, mu=mu, prop=prop, extra=extra,
                      every=every, dt=dt, gam=gam, n1=n1, n2=n2,
                      massinit=(ITERATE.format(niter=niter) if masses == "iterate"
@@ -244,7 +267,7 @@ def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4
     if keep:
         Path(keep).write_text(log)
     free = last_run(log)
-    out = dict(seed=seed, eps_nominal=1 - ngrain * V / (L * L * Hb), ngrain=ngrain,
+    out = dict(seed=seed, eps_nominal=1 - ngrain * V / (area * Hb), ngrain=ngrain,
                wall_s=round(t, 1), ke=[r["c_ke"] for r in free], vmax=[r["v_vm"] for r in free])
     fl, gr = d["type"] == 1, d["type"] == 3
     z, p = d["z"][fl], d["f_av[1]"][fl]
@@ -272,6 +295,16 @@ def bed(seed=1, eps=0.45, clumps=False, extra="", n1=1500, n2=2000, dx=2e-3, h=4
             slabs.append(float(fz[s].sum() / arch[s].sum()))
     out["slabs"] = slabs
     out["total"] = float(fz.sum() / arch.sum())
+    if R:
+        # grains by distance from the curved wall: the shell within 1.5 D of it (touching it or
+        # next to it) and the rest; vertical force / Archimedes, and the radial force / Archimedes
+        rg = np.hypot(d["x"][gr] - L / 2, d["y"][gr] - L / 2)
+        fr = ((d["x"][gr] - L / 2) * d["f_av[3]"][gr] + (d["y"][gr] - L / 2) * d["f_av[4]"][gr]) / rg
+        shell = rg > R - 1.5 * D
+        out["wall_shell"] = float(fz[shell].sum() / arch[shell].sum())
+        out["inner"] = float(fz[~shell].sum() / arch[~shell].sum())
+        out["wall_shell_radial"] = float(fr[shell].sum() / arch[shell].sum())
+        out["n_shell"] = int(shell.sum())
     # where the fluid moves: rms speed per 4 mm layer at the end
     sp = np.sqrt(d["vx"] ** 2 + d["vy"] ** 2 + d["vz"] ** 2)[fl]
     out["vrms_layers"] = [float(np.sqrt(np.mean(sp[(z >= a) & (z < a + 4e-3)] ** 2)))

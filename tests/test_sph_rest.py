@@ -90,3 +90,25 @@ def test_random_bed_alpha_delays_the_drift():
     print("KE", ke)
     assert ke[-1] < 0.1 * ke[1]
     assert max(ke[2:]) < ke[1]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 12, open: next to a membrane-like curved wall the "
+                   "fluid does not settle (bench/RESULTS_sph_rest.md, curved wall)")
+def test_random_bed_in_a_cylinder_curved_wall():
+    """The bed of the tests above inside a vertical cylinder of radius 8 mm (a staircase wall
+    of boundary particles 2h thick, plates below and above), seed 1, porosity 0.45, pback
+    auto, 600 damped steps then 400 averaged (damped).  Must hold: slabs within 5 %, total
+    and the grains within 1.5 D of the curved wall within 1 % of Archimedes, gradients within
+    1 %, kinetic energy not growing under the damping.  Measured: slabs 0.84-1.07, total
+    0.974, wall shell 0.959 (radial force -0.075 of Archimedes), fluid gradient 1.010, KE
+    7e-10 -> 1.1e-7 J under the damping (rms 1.5 cm/s in the bottom layer); with alpha 0.3:
+    slabs 0.944-1.043, total 0.9994, KE 1.6e-10 -> 6.9e-9 J."""
+    r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto", n1=600, n2=400, free=False, R=8e-3)
+    print({k: v for k, v in r.items() if k not in ("ke", "vmax", "vrms_layers")}, r["ke"])
+    slabs = np.array(r["slabs"])
+    assert np.abs(slabs - 1).max() < 0.05, slabs
+    assert r["total"] == pytest.approx(1.0, abs=0.01)
+    assert r["wall_shell"] == pytest.approx(1.0, abs=0.01)
+    assert r["slope_bed"] == pytest.approx(1.0, abs=0.01)
+    assert r["slope_fluid"] == pytest.approx(1.0, abs=0.01)
+    assert r["ke"][-1] < 3 * r["ke"][1]
