@@ -7,11 +7,14 @@
 #include "demsph_kernel.h"
 #include "demsph_membrane.h"
 #include "demsph_servo.h"
+#include "demsph_undrained.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
 #include <random>
+#include <utility>
 
 using namespace LAMMPS_NS::DEMSPH;
 
@@ -427,6 +430,95 @@ int main()
     check_close("coplanar gradient is singular", flat.solve(g) ? 1.0 : 0.0, 0.0, 0.0);
     check_close("singular: the plain sum", g[0], flat.b[0], 1e-15);
     check_close("interp volume m/rhobar", interp_volume(2.0e-6, 500.0), 4.0e-9, 1e-15);
+  }
+
+
+  // ---- undrained servo (demsph_undrained.h), closed loop on plants that are NOT its model.
+  // (1) Quasi-static skeleton of true stiffness Kt = Ke / r that answers fully within the step:
+  //   e_{n+1} = e_n + (u_{n+1} - u_n - dsig_n) / Kt + n (u_{n+1} - u_n) / Kf,
+  // with dsig a step of the cell pressure at step 0.  (2) A skeleton with inertia: its volume
+  // strain x is a damped oscillator of angular frequency w, damping ratio zeta, driven by the
+  // effective stress, x'' + 2 zeta w x' + w^2 (x - (u - dsig)/K) = 0 (symplectic Euler, the
+  // DEM step dt).  Both iterate the law and compare with the stability limits of the header.
+  {
+    const double Ke = 2.0e7, dsig = 1.0e4;
+    // (1) quasi-static: returns the last error, *rate the last error ratio, *u the final u
+    auto qs = [&](double r, double alpha, double beta, int n, double poro, double kf, double *rate, double *u) {
+      const double kstiff = undrained_stiffness(Ke, poro, kf), kt = Ke / r;    // r = assumed / true stiffness
+      double uu = 0.0, e = 0.0, eprev = 0.0, eold = 0.0;
+      // the cell pressure step: the skeleton swells by -dsig / Kt before the servo acts
+      e = -dsig / kt;
+      for (int k = 0; k < n; k++) {
+        const double du = undrained_du(e, eprev, kstiff, alpha, beta, 0.0);
+        uu += du;
+        eold = e;
+        eprev = e;
+        e += du / kt + ((kf > 0.0) ? poro * du / kf : 0.0);
+      }
+      *rate = (eold != 0.0) ? e / eold : 0.0;
+      *u = uu;
+      return e;
+    };
+    double rate, u;
+    for (double r : {0.5, 1.0, 1.6})
+      for (double alpha : {0.3, 0.9}) {
+        qs(r, alpha, 0.0, 5, 0.0, 0.0, &rate, &u);
+        check_close("undrained quasi-static: contraction per step = 1 - alpha r", rate, 1.0 - alpha * r, 1e-9);
+        const double e = qs(r, alpha, 0.0, 300, 0.0, 0.0, &rate, &u);
+        check_close("undrained quasi-static settles (incompressible: B = 1)", u, dsig, 1e-9);
+        check_close("undrained quasi-static: volume error gone", e, 0.0, 0.0, 1e-12);
+      }
+    // stability limit alpha r < 2 (beta = 0) and r (alpha + 2 beta) < 2 (with beta)
+    for (auto ab : {std::make_pair(0.5, 0.0), std::make_pair(0.4, 0.3)}) {
+      const double beta = ab.second, lim = 2.0 - 2.0 * beta;    // r = 1: alpha < 2 - 2 beta
+      for (double f : {0.95, 1.05}) {
+        const double alpha = f * lim;
+        const double e = qs(1.0, alpha, beta, 2000, 0.0, 0.0, &rate, &u);
+        const bool stable = std::fabs(e) < 1e-9 * dsig / Ke && std::fabs(u - dsig) < 1e-6 * dsig;
+        ++checks;
+        if (stable != (f < 1.0) || stable != undrained_quasistatic_stable(alpha, beta, 1.0)) {
+          ++failures;
+          std::printf("FAIL undrained quasi-static limit (alpha %g beta %g): e %g u %g\n", alpha, beta, e, u);
+        }
+      }
+    }
+    // finite Kf: Skempton B = 1 / (1 + n K / Kf) with K the TRUE skeleton stiffness
+    for (double kf : {2.0e7, 1.0e8}) {
+      const double poro = 0.38, r = 0.7;
+      qs(r, 0.5, 0.0, 400, poro, kf, &rate, &u);
+      check_close("undrained Skempton B with a finite Kf", u / dsig, 1.0 / (1.0 + poro * (Ke / r) / kf), 1e-9);
+    }
+    check_close("target volume incompressible", undrained_target_volume(2.0, 5.0, 1.0, 0.4, 0.0), 2.0, 0.0);
+    check_close("target volume Kf", undrained_target_volume(2.0, 5.0, 1.0, 0.4, 100.0), 2.0 * (1 - 0.4 * 4 / 100.0), 1e-15);
+    check_close("rate limit", undrained_du(1.0, 0.0, 1e6, 1.0, 0.0, 10.0), -10.0, 1e-15);
+    check_close("rate limit (other sign)", undrained_du(-1.0, 0.0, 1e6, 1.0, 0.0, 10.0), 10.0, 1e-15);
+    check_close("sign: a swollen specimen lowers u", undrained_du(1e-4, 1e-4, 1e6, 0.5, 0.0, 0.0), -50.0, 1e-12);
+
+    // (2) inertial skeleton: integral law alone, limit alpha < 2 zeta w dt
+    const double dt = 2e-6, w = 2.0 * PI / (200 * dt), zeta = 0.2, lim = 2.0 * zeta * w * dt;
+    auto dyn = [&](double alpha, int n, double *emax_late) {
+      double x = -dsig / Ke, xv = 0.0, uu = 0.0, xprev = x;    // start at the drained answer
+      *emax_late = 0.0;
+      for (int k = 0; k < n; k++) {
+        uu += undrained_du(x, xprev, Ke, alpha, 0.0, 0.0);
+        xprev = x;
+        xv += dt * (-2.0 * zeta * w * xv - w * w * (x - (uu - dsig) / Ke));
+        x += dt * xv;
+        if (k > n - 2000) *emax_late = std::max(*emax_late, std::fabs(x));
+      }
+      return uu;
+    };
+    double el;
+    const double us = dyn(0.7 * lim, 40000, &el);
+    check_close("undrained inertial plant below the limit settles: u", us, dsig, 1e-6);
+    check_close("undrained inertial plant below the limit settles: e", el, 0.0, 0.0, 1e-9 * dsig / Ke);
+    dyn(1.4 * lim, 40000, &el);
+    ++checks;
+    if (!(el > dsig / Ke)) {
+      ++failures;
+      std::printf("FAIL undrained inertial plant above the limit should diverge: late |e| %g\n", el);
+    }
+    std::printf("undrained servo: inertial limit 2 zeta w dt = %.5g\n", lim);
   }
 
   std::printf("%d passed, %d failed\n", checks - failures, failures);

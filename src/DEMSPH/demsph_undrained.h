@@ -1,0 +1,72 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   DEMSPH package for LAMMPS: coupled DEM-SPH for saturated sand.
+   Undrained servo law (stateless, unit-tested; fix servo/undrained, doc/fix_servo_undrained.rst).
+
+   The mean pore pressure u of an undrained specimen is the Lagrange multiplier of its
+   constant-volume condition.  Volume error, relative to the reference volume V0:
+     e = (V - V_t) / V0,   V_t = V0 (1 - n (u - u0) / Kf)   (V_t = V0 for an incompressible fluid)
+   The membrane loads the skeleton with sigma3 - u.  A quasi-static skeleton of bulk modulus
+   K answers a step du of u with de = du (1/K + n/Kf) (more u: less effective stress, the
+   skeleton swells; with a finite Kf the target shrinks as well).  Incremental PI law:
+     du_n = -Ke [ alpha e_n + beta (e_n - e_{n-1}) ],   |du_n| <= dumax,
+     Ke = 1 / (1/K + n/Kf)    (K the user's estimate kskel; Ke = K without Kf)
+   alpha is the integral gain (u is the integral: u_n = -Ke (alpha sum e + beta e_n)), beta
+   the proportional one.  With r = Ke / Ke_true (the assumed stiffness over the true one: a
+   skeleton softer than assumed answers more), the quasi-static loop (the plant answers
+   fully within the step) is
+     e_{n+1} = (1 - r alpha - r beta) e_n + r beta e_{n-1} + (drive of the step)
+   whose characteristic polynomial z^2 - (1 - r alpha - r beta) z - r beta has its roots inside
+   the unit circle (Jury) for
+     r alpha > 0,   r (alpha + 2 beta) < 2,   r beta < 1.
+   beta = 0, alpha = 1: the one-step deadbeat of a quasi-static plant; the limit alpha r < 2.
+   A real specimen answers with the lag of its inertia: a volumetric mode of angular
+   frequency w and damping ratio zeta (mass-spring-dashpot, plant G(s) = 1/(K (1 + 2 zeta s/w
+   + s^2/w^2))) under the integral law alone (u' = -alpha Ke e / dt) is stable (Routh) for
+     alpha < 2 zeta w dt
+   i.e. far below the quasi-static limit when the mode spans many steps: the gain must be
+   measured on the specimen (doc/fix_servo_undrained.rst gives the values used), and both
+   limits are tested in tests/cpp/test_pure_functions.cpp.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_DEMSPH_UNDRAINED_H
+#define LMP_DEMSPH_UNDRAINED_H
+
+#include <cmath>
+
+namespace LAMMPS_NS {
+namespace DEMSPH {
+
+  // target volume of the constant-mass condition: incompressible (kf <= 0) V0, else
+  // V0 (1 - n (u - u0) / kf)
+  inline double undrained_target_volume(double v0, double u, double u0, double porosity, double kf)
+  {
+    if (kf <= 0.0) return v0;
+    return v0 * (1.0 - porosity * (u - u0) / kf);
+  }
+
+  // effective stiffness of the loop: 1 / (1/K + n/Kf) (K without a finite Kf)
+  inline double undrained_stiffness(double kskel, double porosity, double kf)
+  {
+    if (kf <= 0.0) return kskel;
+    return 1.0 / (1.0 / kskel + porosity / kf);
+  }
+
+  // the step's increment of u from the volume errors of this step and the one before
+  inline double undrained_du(double e, double eprev, double kstiff, double alpha, double beta,
+                             double dumax)
+  {
+    double du = -kstiff * (alpha * e + beta * (e - eprev));
+    if (dumax > 0.0) du = (du > dumax) ? dumax : ((du < -dumax) ? -dumax : du);
+    return du;
+  }
+
+  // the quasi-static stability region of the law (r = assumed / true stiffness)
+  inline bool undrained_quasistatic_stable(double alpha, double beta, double r)
+  {
+    return r * alpha > 0.0 && r * (alpha + 2.0 * beta) < 2.0 && r * beta < 1.0;
+  }
+
+}    // namespace DEMSPH
+}    // namespace LAMMPS_NS
+
+#endif
