@@ -259,6 +259,20 @@ double ComputeTriaxial::compute_scalar()
   return scalar;
 }
 
+double ComputeTriaxial::specimen_volume()
+{
+  if (mem->stamp != update->ntimestep)
+    error->all(FLERR, "Compute triaxial {}: the state of fix membrane {} is of step {}, not of the current "
+               "step {} (is the fix active?)", id, mem_id, mem->stamp, update->ntimestep);
+  return mem->volume;
+}
+
+double ComputeTriaxial::specimen_height()
+{
+  specimen_volume();    // the same check
+  return mem->height;
+}
+
 void ComputeTriaxial::compute_vector()
 {
   if (mem->stamp != update->ntimestep)

@@ -35,6 +35,11 @@ class ComputeTriaxial : public Compute {
   void init() override;
   double compute_scalar() override;
   void compute_vector() override;
+  // for fix servo/undrained (no collective, no contact evaluation): the specimen volume and
+  // height of this step (fix membrane's state) and the grains' volume (taken at init)
+  double specimen_volume();
+  double specimen_height();
+  double grains_volume() const { return grain_volume; }
   // no modify_param: Compute::modify_params of LAMMPS 4Feb2025 does not advance past a
   // keyword a style accepts (compute_modify would hang); uncompute + compute retakes the reference
 

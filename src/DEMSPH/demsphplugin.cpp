@@ -15,6 +15,7 @@
 #include "fix_membrane_boundary.h"
 #include "fix_neigh_history_clump.h"
 #include "fix_nve_clump.h"
+#include "fix_servo_undrained.h"
 #include "fix_sph_drag.h"
 #include "fix_wall_clump.h"
 #include "pair_granular_clump.h"
@@ -65,6 +66,10 @@ static Fix *neigh_history_clump_creator(LAMMPS *lmp, int argc, char **argv)
 static Fix *membrane_boundary_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixMembraneBoundary(lmp, argc, argv);
+}
+static Fix *servo_undrained_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixServoUndrained(lmp, argc, argv);
 }
 static Command *set_clump_creator(LAMMPS *lmp)
 {
@@ -147,6 +152,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "membrane/boundary";
   plugin.info = "DEMSPH ghost SPH boundary particles on a fix membrane and its end walls";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &membrane_boundary_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "servo/undrained";
+  plugin.info = "DEMSPH mean pore pressure of an undrained specimen from its constant volume";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &servo_undrained_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "command";
