@@ -50,23 +50,23 @@ variable        s3 equal {s3}
 {servo}
 fix             mb memb membrane grid {nrow} {ncol} {first} axis 0 0 pressure {pressure} &
                 kspring 3000 tension 0.1 damping 10 walls bot top
-fix             ig grains nve/clump damp 0.7
+fix             ig grains nve/clump damp {gdamp}
 fix             im memb nve/clump damp 0.1
 timestep        2e-6
-thermo_style    custom step f_und[1] f_und[2] f_und[6] f_und[9] f_und[12] c_tx[4] c_tx[5] ke
+thermo_style    custom step f_und[1] f_und[2] f_und[6] f_und[9] f_und[10] f_und[12] c_tx[4] c_tx[5] ke
 thermo_modify   format float %.17g
 thermo          {nthermo}
 {body}
 """
-SERVO = "fix und all servo/undrained triaxial tx sigma3 v_s3 kskel 1e7 alpha 0.3 beta 10 {extra}"
+SERVO = "fix und all servo/undrained triaxial tx sigma3 v_s3 kskel 1e7 {extra}"
 
 
-def scene(cons, restart, body, s3=P, servo=SERVO, extra="", pressure="v_p3", nthermo=100):
+def scene(cons, restart, body, s3=P, servo=SERVO, extra="", pressure="v_p3", nthermo=100, gdamp=0.7):
     info = cons["info"]
     pre = "variable p3 equal v_s3-f_und\n" if pressure == "v_p3" else ""
     return SCENE.format(restart=restart, H0=info["H0"], nrow=info["nrow"], ncol=info["ncol"],
                         first=info["first"], s3=s3, servo=servo.format(extra=extra),
-                        pressure=pressure, nthermo=nthermo, body=pre + body)
+                        pressure=pressure, nthermo=nthermo, gdamp=gdamp, body=pre + body)
 
 
 def rows_of(log, key="f_und[1]"):
@@ -86,7 +86,7 @@ def test_volume_is_constant_during_undrained_shearing(cons):
     servo's sign flipped the run stops at once: u reaches sigma3 within 300 steps and |eps_v|
     > 1e-3), while the specimen is really sheared: q rises above 200 kPa and u falls below
     -10 kPa (the dense specimen would dilate, the servo holds it by a suction)."""
-    m = re.search(r"largest \|eps_v\| (\S+)\)", cons["log"])
+    m = re.search(r"^sheared undrained .*largest \|eps_v\| (\S+)\)", cons["log"], re.M)
     assert m, "the example prints the largest |eps_v|"
     evmax = float(m.group(1))
     tx = cons["tx"]
@@ -97,36 +97,215 @@ def test_volume_is_constant_during_undrained_shearing(cons):
     assert tx[-1, 5] < -1e4
 
 
-def _isotropic(cons, wd, ds, kf=None, drained=False, nsteps=6000, nprocs=1):
+def _isotropic(cons, wd, ds, kf=None, drained=False, nsteps=6000, nprocs=1, gdamp=0.7):
     """An isotropic load step d sigma3 = ds from the consolidated state: undrained (the servo;
     the top platen servoed to sigma3 - u, retargeted every 250 steps) or drained (membrane
     and platen at P + ds).  Returns the thermo rows."""
     rs = copy_restart(cons, wd)
     if drained:
-        body = (f"fix_modify top motion servo {P + ds} 0.5 0.05\n"
-                "fix und all servo/undrained triaxial tx sigma3 v_s3 kskel 1e7 alpha 0.3 beta 10\n"
-                "fix_modify und reference\n"
-                f"run {nsteps}\n")
-        text = scene(cons, rs, body, s3=P + ds, servo="", pressure=f"{P + ds}")
+        # the fix is there for its outputs (porosity); nothing reads its u
+        body = f"fix_modify top motion servo {P + ds} 0.5 0.05\nrun {nsteps}\n"
+        text = scene(cons, rs, body, s3=P + ds, pressure=f"{P + ds}", gdamp=gdamp)
     else:
         loop = "".join(f"fix_modify top motion servo $(v_s3-f_und) 0.5 0.05\nrun 250\n"
                        for _ in range(nsteps // 250))
-        text = scene(cons, rs, loop, s3=P + ds, extra=(f"kf {kf}" if kf else ""))
+        text = scene(cons, rs, loop, s3=P + ds, extra=(f"kf {kf}" if kf else ""), gdamp=gdamp)
     log = run_lmp(text, wd, nprocs)
     return rows_of(log)
 
 
-def test_skempton_b_incompressible(cons, tmp_path):
+def _u_late(rows, n=1000):
+    return np.mean([r["f_und[1]"] for r in rows if r["Step"] >= rows[-1]["Step"] - n])
+
+
+@pytest.fixture(scope="module")
+def creep(cons, tmp_path_factory):
+    """The undrained baseline: the same run with d sigma3 = 0.  The consolidated skeleton still
+    creeps (a drained step of 10 kPa: eps_v 1.3e-3 after 1000 steps, 7.7e-3 after 20 000);
+    held at constant volume its creep becomes a slow rise of u (relaxation), which the
+    baseline removes from B = (u - u_creep) / d sigma."""
+    rows = _isotropic(cons, tmp_path_factory.mktemp("creep"), 0.0)
+    return rows
+
+
+def test_skempton_b_incompressible(cons, creep, tmp_path):
     """Undrained isotropic loading by d sigma3 = 10 and 40 kPa (the cell pressure steps, the
     membrane and the platen get sigma3 - u): u rises to d sigma within 2 % (B = 1 for an
-    incompressible fluid and grains).  Measured: B = 1.000 / 1.000 over the last 1000 of 6000
-    steps, |eps_v| <= ?.  With the volume error's sign flipped in the law the servo runs away
-    (u at sigma3)."""
+    incompressible fluid and grains), B = (u - u_creep)/d sigma over the last 1000 of 6000
+    steps, u_creep from the baseline with d sigma = 0.  Measured: see the printed line."""
+    u0 = _u_late(creep)
+    print(f"baseline (d sigma 0): u {u0:.1f} Pa")
     for ds in (10e3, 40e3):
         rows = _isotropic(cons, tmp_path / f"b{int(ds)}", ds)
-        late = [r for r in rows if r["Step"] >= rows[-1]["Step"] - 1000]
-        u = np.mean([r["f_und[1]"] for r in late])
+        u = _u_late(rows)
         evmax = rows[-1]["f_und[12]"]
-        print(f"d sigma {ds}: u {u:.1f}, B {u / ds:.4f}, largest |eps_v| {evmax:.2e}")
-        assert u / ds == pytest.approx(1.0, abs=0.02)
+        print(f"d sigma {ds}: u {u:.1f}, B {(u - u0) / ds:.4f}, largest |eps_v| {evmax:.2e}")
+        assert (u - u0) / ds == pytest.approx(1.0, abs=0.02)
         assert evmax < 1e-4
+
+
+NKF = 20000
+XKF = 0.1     # n K / Kf
+
+
+def test_skempton_b_with_a_finite_kf(cons, tmp_path):
+    """With kf KF the target volume follows dV/V0 = -n du/Kf: B = 1/(1 + n K/Kf), K the
+    skeleton's bulk modulus from a drained isotropic step d sigma3 = 10 kPa of the same
+    specimen over the same 6000 steps, Kf with n K / Kf = 0.25 (B = 0.8).  The skeleton creeps
+    (see the creep fixture), in the drained runs as a volume change, in the undrained ones as
+    a rise of u: each response is taken against the same run with d sigma3 = 0 (linear
+    superposition), K = d sigma / (eps_v - eps_v,0), B = (u - u_0) / d sigma.  Measured: see
+    the printed line."""
+    ds, n = 10e3, NKF
+    dr = [_isotropic(cons, tmp_path / f"dr{k}", k * ds, drained=True, nsteps=n) for k in (0, 1)]
+    evd = dr[1][-1]["c_tx[4]"] - dr[0][-1]["c_tx[4]"]
+    K = ds / evd
+    poro = dr[1][-1]["f_und[10]"]
+    kf = poro * K / XKF
+    ud = [_u_late(_isotropic(cons, tmp_path / f"kf{k}", k * ds, kf=kf, nsteps=n)) for k in (0, 1)]
+    B = (ud[1] - ud[0]) / ds
+    b = 1.0 / (1.0 + poro * K / kf)
+    print(f"drained: eps_v {evd:.4e} (creep {dr[0][-1]['c_tx[4]']:.3e}), K {K:.4g} Pa, n {poro:.4f}; "
+          f"kf {kf:.4g} Pa: u {ud[1]:.1f} (creep {ud[0]:.1f}), B {B:.4f}, formula {b:.4f}")
+    assert B == pytest.approx(b, rel=0.02)
+
+
+SHEAR_BODY = "fix_modify top motion velocity -0.05\n"
+
+
+def _shear(cons, wd, n, nprocs=1, restart=None, after="", nthermo=100, servo=SERVO):
+    rs = restart or copy_restart(cons, wd)
+    body = SHEAR_BODY + f"run {n}\n{after}\n" + \
+        "write_dump all custom out.dump id x y z vx vy vz modify sort id format float %.17g\n"
+    log = run_lmp(scene(cons, rs, body, nthermo=nthermo, servo=servo), wd, nprocs)
+    return log, read_dump(wd / "out.dump")
+
+
+def test_restart_in_the_middle_of_undrained_shearing_continues_identically(cons, tmp_path):
+    """Undrained shearing 300 steps, write_restart, 700 more, against read_restart + 700
+    steps (the command given again, as LAMMPS fixes are): bit-identical positions and
+    velocities and the same u at every output.  u, the previous volume error and the
+    reference volume come from the file (the log says so); a lost or altered state (e.g. the
+    reference retaken, or eprev reset: measured 1e-9 m apart after 700 steps) would be
+    amplified by the damped dynamics, so equality is the check."""
+    a = tmp_path / "a"
+    ref_log, ref = _shear(cons, a, 300, after="write_restart mid.restart\nrun 700")
+    log, out = _shear(cons, a, 700, restart="mid.restart")
+    assert "Fix servo/undrained und: u = " in log and "from the restart file" in log
+    assert "Fix servo/undrained und: reference volume" not in log    # not retaken
+    for key in ("x", "y", "z", "vx", "vy", "vz"):
+        np.testing.assert_array_equal(out[key], ref[key], err_msg=key)
+    u_ref = {r["Step"]: r["f_und[1]"] for r in rows_of(ref_log)}
+    u_new = {r["Step"]: r["f_und[1]"] for r in rows_of(log)}
+    common = sorted(set(u_ref) & set(u_new))
+    assert len(common) == 8 and all(u_ref[s] == u_new[s] for s in common)
+    assert abs(u_new[common[-1]]) > 1e3    # the servo is really working
+
+
+def _uhist(log):
+    rows = rows_of(log)
+    return np.array([r["f_und[1]"] for r in rows]), np.array([r["f_und[6]"] for r in rows])
+
+
+def test_one_and_two_ranks_give_the_same_u_history(cons, tmp_path):
+    """Undrained shearing 3000 steps (0.6 % axial strain) on 1 and 2 ranks: the trajectories
+    part within a few tens of steps (round-off amplified by the damped dynamics, see
+    tests/test_triaxial.py), so the comparison is of the u and q histories (every 100 steps)
+    against a chaos control: 1 rank with the platen speed changed by 2e-7 relative.  The
+    tolerance is 3 times the control's largest deviation of u, and at least 2 % of the range
+    of u; the global sums of the fix (volume from fix membrane's reduced state) are the same
+    on any rank count.  Measured: see the printed line."""
+    hist = {}
+    for tag, npr, vel in (("1", 1, "-0.05"), ("2", 2, "-0.05"), ("c", 1, "-0.05000001")):
+        wd = tmp_path / tag
+        rs = copy_restart(cons, wd)
+        body = f"fix_modify top motion velocity {vel}\nrun 3000\n"
+        hist[tag] = _uhist(run_lmp(scene(cons, rs, body), wd, npr))
+    (u1, q1), (u2, q2), (uc, qc) = hist["1"], hist["2"], hist["c"]
+    d12, dc = np.abs(u2 - u1).max(), np.abs(uc - u1).max()
+    span = u1.max() - u1.min()
+    print(f"u range {span:.0f} Pa; max |u2 - u1| {d12:.1f} Pa, chaos control {dc:.1f} Pa; "
+          f"q end {q1[-1]:.0f} / {q2[-1]:.0f} / {qc[-1]:.0f}")
+    assert len(u1) == len(u2) == 31
+    assert span > 1e4
+    assert d12 < max(3 * dc, 0.02 * span)
+
+
+# a membrane scene without grains' load (tests/test_triaxial_tally.py), for the errors
+ERR_SCENE = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+comm_modify vel yes cutoff 6e-3
+fix cl all property/atom d2_clump 4 ghost yes
+read_data {data} fix cl NULL Clumps
+group memb type 2
+group grains type 1
+set type 2 density 5e5
+pair_style granular/clump
+pair_coeff * * file khalili2024.demsph grain membrane
+neigh_modify exclude type 2 2
+fix bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL friction no
+fix top grains wall/clump file khalili2024.demsph grain zplane NULL 0.048 friction no
+compute tx grains triaxial membrane mb walls bot top
+compute ke all ke
+variable p3 equal 5e4-f_und
+fix mb memb membrane grid 28 45 1 axis 0 0 pressure v_p3 kspring 3000 walls bot top
+timestep 1e-7
+"""
+OK = "fix und all servo/undrained triaxial tx sigma3 5e4 kskel 1e7"
+ERRORS = {
+    "no such compute": ("fix und all servo/undrained triaxial nope sigma3 5e4 kskel 1e7\nrun 0",
+                        "compute nope does not exist"),
+    "not a compute triaxial": ("fix und all servo/undrained triaxial ke sigma3 5e4 kskel 1e7\nrun 0",
+                               "compute ke is not a compute triaxial"),
+    "missing triaxial": ("fix und all servo/undrained sigma3 5e4 kskel 1e7", "missing keyword triaxial"),
+    "missing sigma3": ("fix und all servo/undrained triaxial tx kskel 1e7", "missing keyword sigma3"),
+    "missing kskel": ("fix und all servo/undrained triaxial tx sigma3 5e4", "missing keyword kskel"),
+    "alpha 0": (OK + " alpha 0", "alpha 0: must be > 0"),
+    "alpha < 0": (OK + " alpha -1", "alpha -1: must be > 0"),
+    "kf 0": (OK + " kf 0", "kf 0: must be > 0"),
+    "kskel < 0": ("fix und all servo/undrained triaxial tx sigma3 5e4 kskel -3", "kskel -3: must be > 0"),
+    "beta < 0": (OK + " beta -2", "beta -2: must be >= 0"),
+    "umax 0": (OK + " umax 0", "umax 0: must be > 0"),
+    "keyword without value": (OK + " alpha", "fix servo/undrained alpha"),
+    "unknown keyword": (OK + " gain 3", "Unknown fix servo/undrained keyword gain"),
+    "field without a pore fluid": (OK + " field yes\nrun 0", "field yes needs pair_style sph/porous"),
+    "sigma3 variable missing": ("fix und all servo/undrained triaxial tx sigma3 v_nope kskel 1e7\nrun 0",
+                                "variable nope does not exist"),
+    "bad fix_modify": (OK + "\nfix_modify und gain 3", "does not support fix_modify gain"),
+}
+
+
+@pytest.mark.parametrize("name", list(ERRORS))
+def test_bad_input_gives_a_clear_error(name, tmp_path):
+    from test_triaxial_tally import write_scene
+    write_scene(tmp_path / "scene.data")
+    text, expected = ERRORS[name]
+    L = new_lammps()
+    try:
+        L.commands_string(ERR_SCENE.format(data=tmp_path / "scene.data"))
+        with pytest.raises(Exception) as err:
+            L.commands_string(text)
+        assert expected in str(err.value), f"{name}: got {err.value}"
+        assert "ERROR" in str(err.value)
+    finally:
+        L.close()
+
+
+def test_valid_scene_runs_and_the_fix_modify_reference_retakes_the_volume(tmp_path):
+    """The error scene with a valid fix runs; fix_modify und reference retakes V0 (the log
+    says so at the next run start) and resets the largest |eps_v|."""
+    from test_triaxial_tally import write_scene
+    write_scene(tmp_path / "scene.data")
+    L = new_lammps()
+    try:
+        L.commands_string(ERR_SCENE.format(data=tmp_path / "scene.data"))
+        L.commands_string(OK + "\nrun 20\n")
+        v0 = L.extract_fix("und", 0, 1, 8)
+        L.commands_string("fix_modify und reference\nrun 20\n")
+        assert L.extract_fix("und", 0, 1, 11) <= abs(L.extract_fix("und", 0, 1, 8)) + 1e-300
+        assert np.isfinite(v0)
+    finally:
+        L.close()

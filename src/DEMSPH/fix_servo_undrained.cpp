@@ -55,8 +55,8 @@ FixServoUndrained::FixServoUndrained(LAMMPS *lmp, int narg, char **arg) :
   sigma3 = 0.0;
   s3ivar = -1;
   kskel = 0.0;
-  alpha = 0.002;
-  beta = 0.0;
+  alpha = 0.3;
+  beta = 100.0;
   kf = 0.0;
   dumax = 0.0;
   field = 0;
@@ -208,12 +208,12 @@ void FixServoUndrained::end_of_step()
   if (!ref_set) take_reference();
   const double vt = DEMSPH::undrained_target_volume(v0, u, u0, porosity, kf);
   verr = (volume - vt) / v0;
-  const double kstiff = DEMSPH::undrained_stiffness(kskel, porosity, kf);
-  u += DEMSPH::undrained_du(verr, eprev, kstiff, alpha, beta, dumax);
+  double du = DEMSPH::undrained_du(verr, eprev, kskel, alpha, beta, dumax, porosity, kf);
   // the effective cell pressure sigma3 - u the membrane applies stays >= 0 (a liquefied
   // specimen: u = sigma3)
-  if (u > s3) u = s3;
-  eprev = verr;
+  if (u + du > s3) du = s3 - u;
+  u += du;
+  eprev = DEMSPH::undrained_error_after(verr, du, porosity, kf);    // the target moved with u
   evmax = MAX(evmax, fabs(1.0 - volume / v0));
   pore_field();
 }

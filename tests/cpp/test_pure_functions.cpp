@@ -444,16 +444,17 @@ int main()
     const double Ke = 2.0e7, dsig = 1.0e4;
     // (1) quasi-static: returns the last error, *rate the last error ratio, *u the final u
     auto qs = [&](double r, double alpha, double beta, int n, double poro, double kf, double *rate, double *u) {
-      const double kstiff = undrained_stiffness(Ke, poro, kf), kt = Ke / r;    // r = assumed / true stiffness
+      const double kt = Ke / r;    // r = assumed / true stiffness
+      const double cf = (kf > 0.0) ? poro / kf : 0.0;
       double uu = 0.0, e = 0.0, eprev = 0.0, eold = 0.0;
       // the cell pressure step: the skeleton swells by -dsig / Kt before the servo acts
       e = -dsig / kt;
       for (int k = 0; k < n; k++) {
-        const double du = undrained_du(e, eprev, kstiff, alpha, beta, 0.0);
+        const double du = undrained_du(e, eprev, Ke, alpha, beta, 0.0, poro, kf);
         uu += du;
         eold = e;
-        eprev = e;
-        e += du / kt + ((kf > 0.0) ? poro * du / kf : 0.0);
+        eprev = undrained_error_after(e, du, poro, kf);    // after the update of u
+        e += du / kt + cf * du;
       }
       *rate = (eold != 0.0) ? e / eold : 0.0;
       *u = uu;
@@ -483,11 +484,13 @@ int main()
       }
     }
     // finite Kf: Skempton B = 1 / (1 + n K / Kf) with K the TRUE skeleton stiffness
-    for (double kf : {2.0e7, 1.0e8}) {
-      const double poro = 0.38, r = 0.7;
-      qs(r, 0.5, 0.0, 400, poro, kf, &rate, &u);
-      check_close("undrained Skempton B with a finite Kf", u / dsig, 1.0 / (1.0 + poro * (Ke / r) / kf), 1e-9);
-    }
+    for (double kf : {2.0e6, 2.0e7, 1.0e8})
+      for (double beta : {0.0, 0.3}) {
+        const double poro = 0.38, r = 0.7;
+        const double e = qs(r, 0.5, beta, 4000, poro, kf, &rate, &u);
+        check_close("undrained Skempton B with a finite Kf", u / dsig, 1.0 / (1.0 + poro * (Ke / r) / kf), 1e-9);
+        check_close("undrained finite Kf: error gone", e, 0.0, 0.0, 1e-12);
+      }
     check_close("target volume incompressible", undrained_target_volume(2.0, 5.0, 1.0, 0.4, 0.0), 2.0, 0.0);
     check_close("target volume Kf", undrained_target_volume(2.0, 5.0, 1.0, 0.4, 100.0), 2.0 * (1 - 0.4 * 4 / 100.0), 1e-15);
     check_close("rate limit", undrained_du(1.0, 0.0, 1e6, 1.0, 0.0, 10.0), -10.0, 1e-15);
@@ -517,6 +520,40 @@ int main()
     if (!(el > dsig / Ke)) {
       ++failures;
       std::printf("FAIL undrained inertial plant above the limit should diverge: late |e| %g\n", el);
+    }
+    // finite Kf on the inertial plant: the target moves with u at once (cf = n/Kf), the
+    // skeleton slowly.  Gains beta 5, alpha 0.3 lim (stable for the incompressible fluid:
+    // the proportional part's limit here is about 2 zeta / (w dt) = 12.7), n K/Kf = 0.25:
+    // with eprev after the update the law settles at B = 1/(1 + n K/Kf); with eprev before
+    // it, the proportional term acts on the target's instantaneous shift with the loop gain
+    // K cf 2 beta = 2.5 > 2 and diverges
+    auto dynkf = [&](double cf, bool after, int n, double *elate) {
+      double x = -dsig / Ke, xv = 0.0, uu = 0.0, eprev = 0.0;
+      *elate = 0.0;
+      for (int k = 0; k < n; k++) {
+        const double e = x + cf * uu;
+        const double du = undrained_du(e, eprev, Ke, 0.3 * lim, 5.0, 0.0, cf, 1.0);
+        uu += du;
+        eprev = after ? undrained_error_after(e, du, cf, 1.0) : e;
+        xv += dt * (-2.0 * zeta * w * xv - w * w * (x - (uu - dsig) / Ke));
+        x += dt * xv;
+        if (k > n - 2000) *elate = std::max(*elate, std::fabs(x + cf * uu));
+        if (!std::isfinite(x) || std::fabs(x) > 1e3) { *elate = 1e3; break; }
+      }
+      return uu;
+    };
+    {
+      const double cf = 0.25 / Ke;
+      const double ui = dynkf(cf, true, 60000, &el);
+      check_close("undrained inertial plant, finite Kf: B", ui / dsig, 1.0 / 1.25, 1e-6);
+      dynkf(cf, false, 60000, &el);
+      ++checks;
+      if (!(el > dsig / Ke)) {
+        ++failures;
+        std::printf("FAIL undrained finite Kf, error before the update should diverge: late |e| %g\n", el);
+      }
+      dynkf(0.0, true, 60000, &el);
+      check_close("undrained inertial plant beta 5 incompressible settles", el, 0.0, 0.0, 1e-9 * dsig / Ke);
     }
     std::printf("undrained servo: inertial limit 2 zeta w dt = %.5g\n", lim);
   }
