@@ -50,8 +50,7 @@ variable        s3 equal {s3}
 {servo}
 fix             mb memb membrane grid {nrow} {ncol} {first} axis 0 0 pressure {pressure} &
                 kspring 3000 tension 0.1 damping 10 walls bot top
-fix             ig grains nve/clump damp {gdamp}
-fix             im memb nve/clump damp 0.1
+{integ}
 timestep        2e-6
 thermo_style    custom step f_und[1] f_und[2] f_und[6] f_und[9] f_und[10] f_und[12] c_tx[4] c_tx[5] ke
 thermo_modify   format float %.17g
@@ -61,12 +60,18 @@ thermo          {nthermo}
 SERVO = "fix und all servo/undrained triaxial tx sigma3 v_s3 kskel 1e7 {extra}"
 
 
-def scene(cons, restart, body, s3=P, servo=SERVO, extra="", pressure="v_p3", nthermo=100, gdamp=0.7):
+DAMPED = "fix             ig grains nve/clump damp {gdamp}\nfix             im memb nve/clump damp 0.1"
+# no Cundall damping; new fix IDs (the restart holds the damped integrators' per-atom data)
+UNDAMPED = "fix             igu grains nve/clump\nfix             imu memb nve/clump"
+
+
+def scene(cons, restart, body, s3=P, servo=SERVO, extra="", pressure="v_p3", nthermo=100, gdamp=0.7,
+          integ=DAMPED):
     info = cons["info"]
     pre = "variable p3 equal v_s3-f_und\n" if pressure == "v_p3" else ""
     return SCENE.format(restart=restart, H0=info["H0"], nrow=info["nrow"], ncol=info["ncol"],
                         first=info["first"], s3=s3, servo=servo.format(extra=extra),
-                        pressure=pressure, nthermo=nthermo, gdamp=gdamp, body=pre + body)
+                        pressure=pressure, nthermo=nthermo, integ=integ.format(gdamp=gdamp), body=pre + body)
 
 
 def rows_of(log, key="f_und[1]"):
@@ -208,13 +213,25 @@ def _uhist(log):
 
 
 def test_one_and_two_ranks_give_the_same_u_history(cons, tmp_path):
-    """Undrained shearing 3000 steps (0.6 % axial strain) on 1 and 2 ranks: the trajectories
-    part within a few tens of steps (round-off amplified by the damped dynamics, see
-    tests/test_triaxial.py), so the comparison is of the u and q histories (every 100 steps)
-    against a chaos control: 1 rank with the platen speed changed by 2e-7 relative.  The
-    tolerance is 3 times the control's largest deviation of u, and at least 2 % of the range
-    of u; the global sums of the fix (volume from fix membrane's reduced state) are the same
-    on any rank count.  Measured: see the printed line."""
+    """Undrained shearing on 1 and 2 ranks.  (1) 400 steps without Cundall damping (grains
+    and membrane; round-off between rank counts grows slowly, see tests/test_triaxial.py): the
+    u histories (every 20 steps) agree to 1e-6 of their range.  (2) 3000 steps (0.6 % axial
+    strain) with the example's damping: the trajectories part within tens of steps, so the u
+    histories (every 100 steps) are compared with a chaos control (1 rank, platen speed
+    changed by 2e-7 relative): the largest deviation within 3 times the control's.  The
+    servo's inputs are fix membrane's reduced volume, the same on any rank count; a
+    rank-local volume would give u off by the factor of the ranks.  Measured: see the
+    printed lines."""
+    und = {}
+    for npr in (1, 2):
+        wd = tmp_path / f"u{npr}"
+        rs = copy_restart(cons, wd)
+        und[npr] = _uhist(run_lmp(scene(cons, rs, SHEAR_BODY + "run 400\n", nthermo=20, integ=UNDAMPED), wd, npr))[0]
+    span0 = und[1].max() - und[1].min()
+    d0 = np.abs(und[2] - und[1]).max()
+    print(f"undamped 400 steps: u range {span0:.1f} Pa, max |u2 - u1| {d0:.3e} Pa")
+    assert len(und[1]) == len(und[2]) == 21 and span0 > 1e3
+    assert d0 < 1e-6 * span0
     hist = {}
     for tag, npr, vel in (("1", 1, "-0.05"), ("2", 2, "-0.05"), ("c", 1, "-0.05000001")):
         wd = tmp_path / tag
@@ -224,11 +241,11 @@ def test_one_and_two_ranks_give_the_same_u_history(cons, tmp_path):
     (u1, q1), (u2, q2), (uc, qc) = hist["1"], hist["2"], hist["c"]
     d12, dc = np.abs(u2 - u1).max(), np.abs(uc - u1).max()
     span = u1.max() - u1.min()
-    print(f"u range {span:.0f} Pa; max |u2 - u1| {d12:.1f} Pa, chaos control {dc:.1f} Pa; "
+    print(f"damped 3000 steps: u range {span:.0f} Pa; max |u2 - u1| {d12:.1f} Pa, chaos control {dc:.1f} Pa; "
           f"q end {q1[-1]:.0f} / {q2[-1]:.0f} / {qc[-1]:.0f}")
     assert len(u1) == len(u2) == 31
     assert span > 1e4
-    assert d12 < max(3 * dc, 0.02 * span)
+    assert d12 < 3 * dc
 
 
 # a membrane scene without grains' load (tests/test_triaxial_tally.py), for the errors
@@ -309,3 +326,105 @@ def test_valid_scene_runs_and_the_fix_modify_reference_retakes_the_volume(tmp_pa
         assert np.isfinite(v0)
     finally:
         L.close()
+
+
+GRAINS_IN_FLUID = """
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+comm_modify vel yes
+region box block 0 0.012 0 0.012 0 0.012
+create_box 2 box
+lattice sc 1.0e-3 origin 0.5 0.5 0.5
+create_atoms 1 box
+lattice sc 3.0e-3 origin 0.3 0.3 0.3
+create_atoms 2 box
+reset_atoms id sort yes
+set type 1 diameter 1e-4
+set type 1 mass 1e-6
+set type 2 diameter 1.5e-3
+set type 2 density 2650
+# a non-uniform fluid: displaced particles (density and pressure vary from particle to particle)
+variable dx atom 1e-4*sin(id*12.9898)
+variable dy atom 1e-4*sin(id*78.233)
+variable dz atom 1e-4*sin(id*37.719)
+displace_atoms all move v_dx v_dy v_dz units box
+group fluid type 1
+group grains type 2
+pair_style sph/porous h 1.5e-3 rho0 1000 c0 10 mu 1e-3 pback {pback} property none
+pair_coeff * * fluid solid
+neighbor 0.3e-3 bin
+run 0
+"""
+
+
+def test_a_uniform_pore_pressure_exerts_no_net_force_on_a_grain():
+    """Which pressure each force uses (doc/fix_servo_undrained.rst): the grains' pressure force
+    is the corrected gradient of the EOS pressure, so adding a uniform pressure (here pback
+    of pair sph/porous, 0 -> 50 kPa = the u of a consolidated specimen) changes no grain's
+    SPH force beyond round-off, in a fluid whose EOS pressure varies (displaced particles: the
+    forces are not zero).  Measured: largest change 2.2e-16 relative to the largest grain
+    force (0.7 % of that force would be the uniform pressure times the grain's section over
+    the kernel width, the size of an uncorrected sum's error)."""
+    f = {}
+    for pb in (0.0, 5.0e4):
+        L = new_lammps()
+        try:
+            L.commands_string(GRAINS_IN_FLUID.format(pback=pb))
+            tag = L.numpy.extract_atom("id").copy()
+            typ = L.numpy.extract_atom("type").copy()
+            ff = np.array(L.numpy.extract_atom("f")).copy()
+            order = np.argsort(tag)
+            f[pb] = ff[order][typ[order] == 2]
+            f[pb, "fluid"] = ff[order][typ[order] == 1]
+        finally:
+            L.close()
+    scale = np.abs(f[0.0]).max()
+    d = np.abs(f[5.0e4] - f[0.0]).max()
+    # the fluid's own momentum equation does see the uniform pressure (pback stabilises it):
+    # the scene is sensitive to it
+    sf = np.abs(f[0.0, "fluid"]).max()
+    dfl = np.abs(f[5.0e4, "fluid"] - f[0.0, "fluid"]).max()
+    print(f"grains: largest SPH force {scale:.3e} N, largest change with a uniform 50 kPa {d:.3e} N "
+          f"({d / scale:.2e} relative); fluid particles: {dfl / sf:.2e} relative")
+    assert scale > 0.0
+    assert d < 1e-9 * scale
+    assert dfl > 1e-3 * sf
+
+
+def test_pore_pressure_field_is_u_plus_the_eos_deviation(tmp_path):
+    """field yes: per fluid particle u + (p_i - <p>), <p> the mean of the EOS pressure over
+    the fluid particles of the group weighted by m_i / rhobar_i; 0 for the other atoms.
+    Scene: the membrane of tests/test_membrane_boundary.py filled with pore fluid (no grains'
+    load; pair hybrid/overlay of granular/clump and sph/porous), a cell pressure step so that
+    u is not 0; the dump's field is recomputed from the dumped p, rhobar and masses."""
+    from test_membrane_boundary import scene as mb_scene
+    text, _ = mb_scene(tmp_path)
+    text = text.replace("pair_style sph/porous h 0.0039 rho0 1000 c0 10 lambda 0.1 wall extrapolate pback 2000\n"
+                        "pair_coeff * * solid none fluid boundary\n",
+                        "pair_style hybrid/overlay granular/clump sph/porous h 0.0039 rho0 1000 c0 10 lambda 0.1 "
+                        "wall extrapolate pback 2000\n"
+                        "pair_coeff * * granular/clump file khalili2024.demsph grain membrane NULL NULL\n"
+                        "pair_coeff * * sph/porous solid none fluid boundary\n"
+                        "neigh_modify exclude type 2 2\n")
+    text = text.replace("pressure 0 kspring", "pressure v_p3 kspring").replace("timestep 2e-5", "timestep 2e-6")
+    body = (text.replace("fix mb memb membrane", "compute tx grains triaxial membrane mb walls bot top\n"
+                         "fix und all servo/undrained triaxial tx sigma3 6e4 kskel 1e7 field yes\n"
+                         "variable p3 equal 6e4-f_und\nfix mb memb membrane")
+            + "fix im memb nve\nfix if fluid nve\nthermo_style custom step f_und[1] f_und[11]\n"
+            "thermo_modify format float %.17g\nthermo 10\nrun 30\n"
+            "write_dump all custom field.dump id type mass d_demsph_pf d_demsph_rhobar f_und "
+            "modify sort id format float %.17g\n")
+    log = run_lmp(body, tmp_path)
+    rows = rows_of(log)
+    u, pm = rows[-1]["f_und[1]"], rows[-1]["f_und[11]"]
+    d = read_dump(tmp_path / "field.dump")
+    fl = d["type"] == 3
+    vol = d["mass"][fl] / d["d_demsph_rhobar"][fl]
+    pmean = np.sum(vol * d["d_demsph_pf"][fl]) / np.sum(vol)
+    print(f"u {u:.3f} Pa, <p> {pm:.6f} (recomputed {pmean:.6f}), fluid particles {fl.sum()}")
+    assert pm == pytest.approx(pmean, rel=1e-12)
+    np.testing.assert_allclose(d["f_und"][fl], u + d["d_demsph_pf"][fl] - pmean, rtol=1e-12, atol=1e-9)
+    assert np.all(d["f_und"][~fl] == 0.0)
+    assert abs(u) > 1.0 and np.ptp(d["d_demsph_pf"][fl]) > 1.0
