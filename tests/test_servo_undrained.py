@@ -88,9 +88,9 @@ def test_volume_is_constant_during_undrained_shearing(cons):
     """The example's undrained shearing of the dense quick specimen to 1 % axial strain
     (4700 steps at 0.05 m/s): the largest |eps_v| over every step of the shearing (output 12
     of the fix) stays below 1e-4 (measured 6.3e-6 with alpha 0.3, beta 10, kskel 1e7; with the
-    servo's sign flipped the run stops at once: u reaches sigma3 within 300 steps and |eps_v|
-    > 1e-3), while the specimen is really sheared: q rises above 200 kPa and u falls below
-    -10 kPa (the dense specimen would dilate, the servo holds it by a suction)."""
+    servo's sign flipped the membrane breaks up within the first steps: an ERROR), while the
+    specimen is really sheared: q rises above 200 kPa and u falls below -10 kPa (the dense
+    specimen would dilate, the servo holds it by a suction)."""
     m = re.search(r"^sheared undrained .*largest \|eps_v\| (\S+)\)", cons["log"], re.M)
     assert m, "the example prints the largest |eps_v|"
     evmax = float(m.group(1))
@@ -100,6 +100,9 @@ def test_volume_is_constant_during_undrained_shearing(cons):
     assert np.abs(tx[:, 2]).max() < 1e-4
     assert tx[:, 3].max() > 2e5
     assert tx[-1, 5] < -1e4
+    # the dense specimen's u first rises (elastic, contractive: +6 kPa after 100 steps),
+    # then falls (dilatancy)
+    assert tx[1:4, 5].max() > 0.0 and tx[-1, 5] < -1e4
 
 
 def _isotropic(cons, wd, ds, kf=None, drained=False, nsteps=6000, nprocs=1, gdamp=0.7):
@@ -191,8 +194,9 @@ def test_restart_in_the_middle_of_undrained_shearing_continues_identically(cons,
     steps (the command given again, as LAMMPS fixes are): bit-identical positions and
     velocities and the same u at every output.  u, the previous volume error and the
     reference volume come from the file (the log says so); a lost or altered state (e.g. the
-    reference retaken, or eprev reset: measured 1e-9 m apart after 700 steps) would be
-    amplified by the damped dynamics, so equality is the check."""
+    reference retaken, or eprev reset) would be amplified by the damped dynamics, so equality
+    is the check (checked: with eprev not restored every atom's position differs).  Serial
+    (the restart of a 2-rank specimen, read on 1 rank)."""
     a = tmp_path / "a"
     ref_log, ref = _shear(cons, a, 300, after="write_restart mid.restart\nrun 700")
     log, out = _shear(cons, a, 700, restart="mid.restart")
@@ -364,9 +368,9 @@ def test_a_uniform_pore_pressure_exerts_no_net_force_on_a_grain():
     is the corrected gradient of the EOS pressure, so adding a uniform pressure (here pback
     of pair sph/porous, 0 -> 50 kPa = the u of a consolidated specimen) changes no grain's
     SPH force beyond round-off, in a fluid whose EOS pressure varies (displaced particles: the
-    forces are not zero).  Measured: largest change 2.2e-16 relative to the largest grain
-    force (0.7 % of that force would be the uniform pressure times the grain's section over
-    the kernel width, the size of an uncorrected sum's error)."""
+    forces are not zero).  Measured: largest change 2.9e-16 relative to the largest grain
+    force (6.0e-3 N), while the fluid particles' forces change by 0.70 of their largest
+    (the scene is sensitive to a uniform pressure where it should be)."""
     f = {}
     for pb in (0.0, 5.0e4):
         L = new_lammps()
