@@ -316,18 +316,22 @@ def test_bad_input_gives_a_clear_error(name, tmp_path):
 
 
 def test_valid_scene_runs_and_the_fix_modify_reference_retakes_the_volume(tmp_path):
-    """The error scene with a valid fix runs; fix_modify und reference retakes V0 (the log
-    says so at the next run start) and resets the largest |eps_v|."""
+    """The error scene with a valid fix runs (the membrane, no grains' load, moves under the
+    cell pressure and the servo); fix_modify und reference retakes V0 at the next run start:
+    eps_v (output 9) and the largest |eps_v| (12) are 0 again after run 0, and not before."""
     from test_triaxial_tally import write_scene
     write_scene(tmp_path / "scene.data")
     L = new_lammps()
     try:
         L.commands_string(ERR_SCENE.format(data=tmp_path / "scene.data"))
-        L.commands_string(OK + "\nrun 20\n")
-        v0 = L.extract_fix("und", 0, 1, 8)
-        L.commands_string("fix_modify und reference\nrun 20\n")
-        assert L.extract_fix("und", 0, 1, 11) <= abs(L.extract_fix("und", 0, 1, 8)) + 1e-300
-        assert np.isfinite(v0)
+        L.commands_string(OK + "\nfix im memb nve/clump damp 0.5\nrun 50\n")
+        ev1, evm1 = L.extract_fix("und", 0, 1, 8), L.extract_fix("und", 0, 1, 11)
+        L.commands_string("run 0\n")
+        assert L.extract_fix("und", 0, 1, 8) == ev1 and ev1 != 0.0 and evm1 > 0.0
+        L.commands_string("fix_modify und reference\nrun 0\n")
+        assert L.extract_fix("und", 0, 1, 8) == 0.0 and L.extract_fix("und", 0, 1, 11) == 0.0
+        L.commands_string("run 50\n")
+        assert L.extract_fix("und", 0, 1, 8) != 0.0
     finally:
         L.close()
 
