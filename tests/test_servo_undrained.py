@@ -401,12 +401,14 @@ def test_a_uniform_pore_pressure_exerts_no_net_force_on_a_grain():
     assert dfl > 1e-3 * sf
 
 
-def test_pore_pressure_field_is_u_plus_the_eos_deviation(tmp_path):
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_pore_pressure_field_is_u_plus_the_eos_deviation(tmp_path, nprocs):
     """field yes: per fluid particle u + (p_i - <p>), <p> the mean of the EOS pressure over
     the fluid particles of the group weighted by m_i / rhobar_i; 0 for the other atoms.
     Scene: the membrane of tests/test_membrane_boundary.py filled with pore fluid (no grains'
     load; pair hybrid/overlay of granular/clump and sph/porous), a cell pressure step so that
-    u is not 0; the dump's field is recomputed from the dumped p, rhobar and masses."""
+    u is not 0; the dump's field is recomputed from the dumped p, rhobar and masses, on 1
+    and 2 ranks (the mean is one global sum)."""
     from test_membrane_boundary import scene as mb_scene
     text, _ = mb_scene(tmp_path)
     text = text.replace("pair_style sph/porous h 0.0039 rho0 1000 c0 10 lambda 0.1 wall extrapolate pback 2000\n"
@@ -418,13 +420,13 @@ def test_pore_pressure_field_is_u_plus_the_eos_deviation(tmp_path):
                         "neigh_modify exclude type 2 2\n")
     text = text.replace("pressure 0 kspring", "pressure v_p3 kspring").replace("timestep 2e-5", "timestep 2e-6")
     body = (text.replace("fix mb memb membrane", "compute tx grains triaxial membrane mb walls bot top\n"
-                         "fix und all servo/undrained triaxial tx sigma3 6e4 kskel 1e7 field yes\n"
+                         "fix und all servo/undrained triaxial tx sigma3 6e4 kskel 1e4 field yes\n"
                          "variable p3 equal 6e4-f_und\nfix mb memb membrane")
             + "fix im memb nve\nfix if fluid nve\nthermo_style custom step f_und[1] f_und[11]\n"
             "thermo_modify format float %.17g\nthermo 10\nrun 30\n"
             "write_dump all custom field.dump id type mass d_demsph_pf d_demsph_rhobar f_und "
             "modify sort id format float %.17g\n")
-    log = run_lmp(body, tmp_path)
+    log = run_lmp(body, tmp_path, nprocs)
     rows = rows_of(log)
     u, pm = rows[-1]["f_und[1]"], rows[-1]["f_und[11]"]
     d = read_dump(tmp_path / "field.dump")
@@ -435,4 +437,4 @@ def test_pore_pressure_field_is_u_plus_the_eos_deviation(tmp_path):
     assert pm == pytest.approx(pmean, rel=1e-12)
     np.testing.assert_allclose(d["f_und"][fl], u + d["d_demsph_pf"][fl] - pmean, rtol=1e-12, atol=1e-9)
     assert np.all(d["f_und"][~fl] == 0.0)
-    assert abs(u) > 1.0 and np.ptp(d["d_demsph_pf"][fl]) > 1.0
+    assert 1.0 < abs(u) < 6e4 and np.ptp(d["d_demsph_pf"][fl]) > 1.0    # u not at its clamp sigma3
