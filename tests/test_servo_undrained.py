@@ -318,7 +318,8 @@ def test_bad_input_gives_a_clear_error(name, tmp_path):
 def test_valid_scene_runs_and_the_fix_modify_reference_retakes_the_volume(tmp_path):
     """The error scene with a valid fix runs (the membrane, no grains' load, moves under the
     cell pressure and the servo); fix_modify und reference retakes V0 at the next run start:
-    eps_v (output 9) and the largest |eps_v| (12) are 0 again after run 0, and not before."""
+    eps_v (output 9) and the largest |eps_v| (12) are 0 again after run 0, and not before.
+    umax DU bounds the change of u per step (a new fix: u from 0)."""
     from test_triaxial_tally import write_scene
     write_scene(tmp_path / "scene.data")
     L = new_lammps()
@@ -332,6 +333,14 @@ def test_valid_scene_runs_and_the_fix_modify_reference_retakes_the_volume(tmp_pa
         assert L.extract_fix("und", 0, 1, 8) == 0.0 and L.extract_fix("und", 0, 1, 11) == 0.0
         L.commands_string("run 50\n")
         assert L.extract_fix("und", 0, 1, 8) != 0.0
+        # the rate limit: umax 10 Pa per step, 50 steps
+        u0 = L.extract_fix("und", 0, 0)
+        L.commands_string("unfix und\n" + OK + " umax 10\nrun 50\n")
+        u1 = L.extract_fix("und", 0, 0)
+        L.commands_string("unfix und\n" + OK + "\nrun 50\n")
+        u2 = L.extract_fix("und", 0, 0)
+        print(f"u after 50 steps: {u0:.1f} Pa; with umax 10: {u1:.1f}; without: {u2:.1f}")
+        assert abs(u1) <= 500.0 + 1e-9 and abs(u2) > 600.0
     finally:
         L.close()
 
