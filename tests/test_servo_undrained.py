@@ -4,8 +4,8 @@ undrained isotropic load (incompressible and with a finite Kf), a uniform pore p
 exerts no net force on a grain in the fluid, 1 vs 2 ranks, restart mid-shear, bad input.
 
 One module-scoped fixture runs the example input (dense preparation, consolidation, then
-undrained shearing to 1 % axial strain) on 2 ranks (about 40 s); the other tests start from
-its consolidated.restart."""
+undrained shearing to 1 % axial strain) on 2 ranks (40-60 s); the other tests start from
+its consolidated.restart.  The whole module: about 2 minutes."""
 import pathlib
 import re
 import shutil
@@ -87,9 +87,10 @@ def copy_restart(cons, wd):
 def test_volume_is_constant_during_undrained_shearing(cons):
     """The example's undrained shearing of the dense quick specimen to 1 % axial strain
     (4700 steps at 0.05 m/s): the largest |eps_v| over every step of the shearing (output 12
-    of the fix) stays below 1e-4 (measured 6.3e-6 with alpha 0.3, beta 10, kskel 1e7; with the
-    servo's sign flipped the membrane breaks up within the first steps: an ERROR), while the
-    specimen is really sheared: q rises above 200 kPa and u falls below -10 kPa (the dense
+    of the fix) stays below 1e-4 (measured 2.3e-5 with the default gains alpha 0.3, beta 100,
+    kskel 1e7; 5.6e-5 with beta 10; with the servo's sign flipped the membrane breaks up
+    within the first steps: an ERROR), while the specimen is really sheared: q rises above
+    200 kPa (measured 416 kPa at the end) and u falls below -10 kPa (-34.6 kPa: the dense
     specimen would dilate, the servo holds it by a suction)."""
     m = re.search(r"^sheared undrained .*largest \|eps_v\| (\S+)\)", cons["log"], re.M)
     assert m, "the example prints the largest |eps_v|"
@@ -127,9 +128,9 @@ def _u_late(rows, n=1000):
 @pytest.fixture(scope="module")
 def creep(cons, tmp_path_factory):
     """The undrained baseline: the same run with d sigma3 = 0.  The consolidated skeleton still
-    creeps (a drained step of 10 kPa: eps_v 1.3e-3 after 1000 steps, 7.7e-3 after 20 000);
-    held at constant volume its creep becomes a slow rise of u (relaxation), which the
-    baseline removes from B = (u - u_creep) / d sigma."""
+    creeps (a drained run at constant 50 kPa: eps_v 1.7e-3 after 20 000 steps); held at
+    constant volume its creep becomes a slow rise of u (relaxation: measured 1830 Pa over the
+    last 1000 of 6000 steps), which the baseline removes from B = (u - u_creep) / d sigma."""
     rows = _isotropic(cons, tmp_path_factory.mktemp("creep"), 0.0)
     return rows
 
@@ -138,7 +139,9 @@ def test_skempton_b_incompressible(cons, creep, tmp_path):
     """Undrained isotropic loading by d sigma3 = 10 and 40 kPa (the cell pressure steps, the
     membrane and the platen get sigma3 - u): u rises to d sigma within 2 % (B = 1 for an
     incompressible fluid and grains), B = (u - u_creep)/d sigma over the last 1000 of 6000
-    steps, u_creep from the baseline with d sigma = 0.  Measured: see the printed line."""
+    steps, u_creep from the baseline with d sigma = 0.  Measured: B = 0.9966 (10 kPa) and
+    1.0009 (40 kPa), largest |eps_v| 1.4e-5 and 5.1e-5 (without the baseline: 1.18 and
+    1.047).  With the law's sign flipped the membrane breaks up (an ERROR)."""
     u0 = _u_late(creep)
     print(f"baseline (d sigma 0): u {u0:.1f} Pa")
     for ds in (10e3, 40e3):
@@ -157,11 +160,16 @@ XKF = 0.1     # n K / Kf
 def test_skempton_b_with_a_finite_kf(cons, tmp_path):
     """With kf KF the target volume follows dV/V0 = -n du/Kf: B = 1/(1 + n K/Kf), K the
     skeleton's bulk modulus from a drained isotropic step d sigma3 = 10 kPa of the same
-    specimen over the same 6000 steps, Kf with n K / Kf = 0.25 (B = 0.8).  The skeleton creeps
-    (see the creep fixture), in the drained runs as a volume change, in the undrained ones as
-    a rise of u: each response is taken against the same run with d sigma3 = 0 (linear
-    superposition), K = d sigma / (eps_v - eps_v,0), B = (u - u_0) / d sigma.  Measured: see
-    the printed line."""
+    specimen over the same NKF = 20 000 steps, Kf with n K / Kf = XKF = 0.1 (B = 0.909).  The
+    skeleton creeps (see the creep fixture), in the drained runs as a volume change, in the
+    undrained ones as a rise of u: each response is taken against the same run with d sigma3
+    = 0 (linear superposition; K measured the same for steps of 1, 2, 5 and 10 kPa),
+    K = d sigma / (eps_v - eps_v,0), B = (u - u_0) / d sigma.  And it relaxes: its drained
+    K is 8.7 MPa after 1000 steps, 2.5 MPa after 6000, 1.6 after 20 000, 1.44 after 37 000,
+    so B approaches the formula from above as both runs settle.  Measured: K 1.585 MPa, n
+    0.298, Kf 4.72 MPa: B 0.9232 against 0.9091 (+1.6 %); with n K/Kf = 0.25: 0.825 against
+    0.800 (+3.2 %) after 20 000 steps, 0.850 (+6 %) after 6000 - hence the longer run and the
+    smaller n K/Kf."""
     ds, n = 10e3, NKF
     dr = [_isotropic(cons, tmp_path / f"dr{k}", k * ds, drained=True, nsteps=n) for k in (0, 1)]
     evd = dr[1][-1]["c_tx[4]"] - dr[0][-1]["c_tx[4]"]
@@ -222,8 +230,9 @@ def test_one_and_two_ranks_give_the_same_u_history(cons, tmp_path):
     histories (every 100 steps) are compared with a chaos control (1 rank, platen speed
     changed by 2e-7 relative): the largest deviation within 3 times the control's.  The
     servo's inputs are fix membrane's reduced volume, the same on any rank count; a
-    rank-local volume would give u off by the factor of the ranks.  Measured: see the
-    printed lines."""
+    rank-local volume would give u off by the factor of the ranks.  Measured: (1) u range
+    40.4 kPa, largest difference 3.0e-6 Pa (7e-11); (2) u range 28.3 kPa, largest difference
+    3.66 kPa against 3.34 kPa for the chaos control (q at the end 407 / 393 / 388 kPa)."""
     und = {}
     for npr in (1, 2):
         wd = tmp_path / f"u{npr}"
@@ -317,7 +326,8 @@ def test_valid_scene_runs_and_the_fix_modify_reference_retakes_the_volume(tmp_pa
     """The error scene with a valid fix runs (the membrane, no grains' load, moves under the
     cell pressure and the servo); fix_modify und reference retakes V0 at the next run start:
     eps_v (output 9) and the largest |eps_v| (12) are 0 again after run 0, and not before.
-    umax DU bounds the change of u per step (a new fix: u from 0)."""
+    umax DU bounds the change of u per step (a new fix: u from 0; measured after 50 steps:
+    413 Pa with umax 10, 2692 Pa without)."""
     from test_triaxial_tally import write_scene
     write_scene(tmp_path / "scene.data")
     L = new_lammps()
@@ -415,7 +425,8 @@ def test_pore_pressure_field_is_u_plus_the_eos_deviation(tmp_path, nprocs):
     Scene: the membrane of tests/test_membrane_boundary.py filled with pore fluid (no grains'
     load; pair hybrid/overlay of granular/clump and sph/porous), a cell pressure step so that
     u is not 0; the dump's field is recomputed from the dumped p, rhobar and masses, on 1
-    and 2 ranks (the mean is one global sum)."""
+    and 2 ranks (the mean is one global sum).  Measured: <p> 3851.66 Pa over 832 fluid
+    particles, equal to the recomputed one to 1e-12, u 379 Pa."""
     from test_membrane_boundary import scene as mb_scene
     text, _ = mb_scene(tmp_path)
     text = text.replace("pair_style sph/porous h 0.0039 rho0 1000 c0 10 lambda 0.1 wall extrapolate pback 2000\n"
