@@ -5,7 +5,7 @@ exerts no net force on a grain in the fluid, 1 vs 2 ranks, restart mid-shear, ba
 
 One module-scoped fixture runs the example input (dense preparation, consolidation, then
 undrained shearing to 1 % axial strain) on 2 ranks (40-60 s); the other tests start from
-its consolidated.restart.  The whole module: about 2 minutes."""
+its consolidated.restart.  The whole module: 85 s on a shared 2-core machine."""
 import pathlib
 import re
 import shutil
@@ -195,17 +195,18 @@ def _shear(cons, wd, n, nprocs=1, restart=None, after="", nthermo=100, servo=SER
     return log, read_dump(wd / "out.dump")
 
 
-def test_restart_in_the_middle_of_undrained_shearing_continues_identically(cons, tmp_path):
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_restart_in_the_middle_of_undrained_shearing_continues_identically(cons, tmp_path, nprocs):
     """Undrained shearing 300 steps, write_restart, 700 more, against read_restart + 700
     steps (the command given again, as LAMMPS fixes are): bit-identical positions and
     velocities and the same u at every output.  u, the previous volume error and the
     reference volume come from the file (the log says so); a lost or altered state (e.g. the
     reference retaken, or eprev reset) would be amplified by the damped dynamics, so equality
-    is the check (checked: with eprev not restored every atom's position differs).  Serial
-    (the restart of a 2-rank specimen, read on 1 rank)."""
+    is the check (checked: with eprev not restored every atom's position differs).  On 1
+    and 2 ranks (the specimen's restart was written on 2)."""
     a = tmp_path / "a"
-    ref_log, ref = _shear(cons, a, 300, after="write_restart mid.restart\nrun 700")
-    log, out = _shear(cons, a, 700, restart="mid.restart")
+    ref_log, ref = _shear(cons, a, 300, nprocs, after="write_restart mid.restart\nrun 700")
+    log, out = _shear(cons, a, 700, nprocs, restart="mid.restart")
     assert "Fix servo/undrained und: u = " in log and "from the restart file" in log
     assert "Fix servo/undrained und: reference volume" not in log    # not retaken
     for key in ("x", "y", "z", "vx", "vy", "vz"):
