@@ -185,25 +185,25 @@ def test_fluid_particles_of_diameter_zero_run():
 
 def test_reissued_pair_style_starts_from_the_defaults():
     """pair_style sph/porous issued twice: the second command (h, rho0, c0, mu only) must not
-    keep lambda, pback, epsmin or dtcheck of the first.  Checked through extract (lambda from
+    keep lambda, alpha, pback, epsmin or dtcheck of the first (pback returns to its default auto).  Checked through extract (lambda from
     mu: 10 mu / (rho0 h c0)) and through the time-step guard (dtcheck back to error)."""
-    L = _commands(fluid_box(extra="lambda 0.5 alpha 0.3 pback 1000 epsmin 0.5 dtcheck warn wall extrapolate "
+    L = _commands(fluid_box(extra="lambda 0.5 alpha 0.3 pback 5000 epsmin 0.5 dtcheck warn wall extrapolate "
                             "gravity 0 0 -9.81 viscosity approaching"))
     try:
         assert L.extract_pair("lambda") == pytest.approx(0.5)
         assert L.extract_pair("alpha") == pytest.approx(0.3)
-        assert L.extract_pair("pback") == pytest.approx(1000.0)
+        assert L.extract_pair("pback") == pytest.approx(5000.0)
         L.command("pair_style sph/porous h 1.5e-3 rho0 1000 c0 10 mu 1e-3")
         assert L.extract_pair("lambda") == pytest.approx(10 * 1e-3 / (1000 * 1.5e-3 * 10))
-        assert L.extract_pair("pback") == 0.0
+        assert L.extract_pair("pback") == pytest.approx(1000.0)    # default auto: rho0 c0^2/100
         assert L.extract_pair("alpha") == 0.0
         assert L.extract_pair("epsmin") == pytest.approx(0.2)
         L.command("run 0")
         n = L.extract_global("nlocal")
         pf = L.numpy.extract_atom("d_demsph_pf")[:n]
         rb = L.numpy.extract_atom("d_demsph_rhobar")[:n]
-        # pback back to 0: p is the bare Tait pressure of the summation density
-        np.testing.assert_allclose(pf, 1000 * 100 / 7 * ((rb / 1000) ** 7 - 1), rtol=1e-10)
+        # pback back to auto: p is the Tait pressure of the summation density + rho0 c0^2/100
+        np.testing.assert_allclose(pf, 1000 * 100 / 7 * ((rb / 1000) ** 7 - 1) + 1000.0, rtol=1e-10)
         # dtcheck: the first said warn, the default is error
         L.command("timestep 1e-4")
         with pytest.raises(Exception) as err:

@@ -120,7 +120,7 @@ void PairSPHPorous::set_defaults()
   h = rho0 = c0 = mu = lambda = alpha = 0.0;
   epsmin = 0.2;
   pback = 0.0;
-  pback_auto = 0;
+  pback_auto = 1;    // default: pback auto (rho0 c0^2 / 100); pback 0 for the bare Tait law
   wall_extrapolate = 0;
   gvec[0] = gvec[1] = gvec[2] = 0.0;
   lambda_set = 0;
