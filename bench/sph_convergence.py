@@ -48,7 +48,7 @@ POIS = BOX + """
 set group all mass $(1000*v_dx^3)
 variable u atom {F}*z*(v_H-z)/(2*{nu})
 velocity fluid set v_u 0 0 units box
-pair_style sph/porous h {h} rho0 1000 c0 10 mu {mu} pback 2000
+pair_style sph/porous h {h} rho0 1000 c0 10 mu {mu} pback 2000 alpha 0
 pair_coeff * * fluid boundary
 neighbor $(0.3*v_dx) bin
 fix g fluid gravity {F} vector 1 0 0

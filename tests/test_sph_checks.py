@@ -185,7 +185,8 @@ def test_fluid_particles_of_diameter_zero_run():
 
 def test_reissued_pair_style_starts_from_the_defaults():
     """pair_style sph/porous issued twice: the second command (h, rho0, c0, mu only) must not
-    keep lambda, alpha, pback, epsmin or dtcheck of the first (pback returns to its default auto).  Checked through extract (lambda from
+    keep lambda, alpha, pback, epsmin or dtcheck of the first (pback returns to its default auto,
+    alpha to 1).  Checked through extract (lambda from
     mu: 10 mu / (rho0 h c0)) and through the time-step guard (dtcheck back to error)."""
     L = _commands(fluid_box(extra="lambda 0.5 alpha 0.3 pback 5000 epsmin 0.5 dtcheck warn wall extrapolate "
                             "gravity 0 0 -9.81 viscosity approaching"))
@@ -195,15 +196,15 @@ def test_reissued_pair_style_starts_from_the_defaults():
         assert L.extract_pair("pback") == pytest.approx(5000.0)
         L.command("pair_style sph/porous h 1.5e-3 rho0 1000 c0 10 mu 1e-3")
         assert L.extract_pair("lambda") == pytest.approx(10 * 1e-3 / (1000 * 1.5e-3 * 10))
-        assert L.extract_pair("pback") == pytest.approx(1000.0)    # default auto: rho0 c0^2/100
-        assert L.extract_pair("alpha") == 0.0
+        assert L.extract_pair("pback") == pytest.approx(1000 * 100 / 7)    # default auto: B
+        assert L.extract_pair("alpha") == 1.0                              # default
         assert L.extract_pair("epsmin") == pytest.approx(0.2)
         L.command("run 0")
         n = L.extract_global("nlocal")
         pf = L.numpy.extract_atom("d_demsph_pf")[:n]
         rb = L.numpy.extract_atom("d_demsph_rhobar")[:n]
-        # pback back to auto: p is the Tait pressure of the summation density + rho0 c0^2/100
-        np.testing.assert_allclose(pf, 1000 * 100 / 7 * ((rb / 1000) ** 7 - 1) + 1000.0, rtol=1e-10)
+        # pback back to auto (B): p is B (rho/rho0)^7 of the summation density
+        np.testing.assert_allclose(pf, 1000 * 100 / 7 * (rb / 1000) ** 7, rtol=1e-10)
         # dtcheck: the first said warn, the default is error
         L.command("timestep 1e-4")
         with pytest.raises(Exception) as err:
@@ -339,15 +340,15 @@ def test_alpha_acts_on_approaching_pairs_only_and_linearly():
     from atom 2.  With lambda 0 the viscous force is alpha's alone: zero when they recede
     (the force equals the pressure force of the same positions), and for approaching ones
     proportional to alpha (alpha 0.6 gives twice the extra force of 0.3) and opposed to the
-    relative velocity."""
-    p0 = _fx("lambda 0", 0.0)
+    relative velocity (alpha 0 where only lambda is meant: the default alpha is 1)."""
+    p0 = _fx("lambda 0 alpha 0", 0.0)
     assert _fx("lambda 0 alpha 0.3", -0.01) == pytest.approx(p0, rel=1e-14, abs=1e-18)   # receding
     d3 = _fx("lambda 0 alpha 0.3", 0.01) - p0
     d6 = _fx("lambda 0 alpha 0.6", 0.01) - p0
     assert d3 < 0.0                      # atom 1 moving +x towards atom 2 is slowed
     assert d6 == pytest.approx(2 * d3, rel=1e-12)
     # with a physical viscosity on all pairs alpha adds to it on approaching pairs only
-    dl = _fx("lambda 0.1", 0.01) - p0
+    dl = _fx("lambda 0.1 alpha 0", 0.01) - p0
     assert _fx("lambda 0.1 alpha 0.3", 0.01) - p0 == pytest.approx(dl + d3, rel=1e-12)
     assert _fx("lambda 0.1 alpha 0.3", -0.01) - p0 == pytest.approx(-dl, rel=1e-12)
 

@@ -3,7 +3,8 @@
 The scenes are bench/sph_rest.py's (its docstring has the set-ups): fixed grains at random
 positions (overlaps allowed) in the lower 30 mm of a 12 x 12 x 48 mm column, fluid dx = 2 mm,
 h = 4 mm (2.6 D), c0 = 3 m/s, walls 2h thick with wall extrapolate, fluid masses and boundary
-masses rho_f(z) dx^3 by set_sph saturate (eps rho_f / sigma), pback auto.
+masses rho_f(z) dx^3 by set_sph saturate (eps rho_f / sigma), the style's defaults
+(pback auto = B = rho0 c0^2/7, artificial viscosity alpha 1).
 Reference: rho_f(z) is the hydrostatic Tait density with rho(H) = rho0,
 rho^6 = rho0^6 + 6 rho0^7 g (H - z) / (7B) (bench/sph_rest.py: tait_rho).
 Measured with the code of this commit (1 rank), see bench/RESULTS_sph_rest.md.
@@ -20,13 +21,12 @@ import sph_rest  # noqa: E402
 
 def test_pure_fluid_column_at_rest_for_one_second():
     """Pure water between walls 2h thick (wall extrapolate), dx = 2 mm, h = 2 dx, c0 = 10 m/s,
-    pback auto (rho0 c0^2 / 100 = 1000 Pa), hydrostatic start, 1000 damped steps, then
+    defaults (pback auto = B = 14286 Pa, alpha 1), hydrostatic start, 1000 damped steps, then
     10000 free steps of 1e-4 s = 1.0 s.  At rest means the kinetic energy does not grow:
-    max KE over the free second < 1e-12 J and max |v| < 1e-4 m/s (measured: KE 1e-15 to
-    1.2e-14 J, |v| <= 6.2e-6 m/s; the same column with pback = B = rho0 c0^2/7 went unstable
-    after 0.3 s, KE 3e-7 J)."""
-    r = sph_rest.column(steps=10000, extra="pback auto", every=1000, dx=2e-3, c0=10.0,
-                        mu=1e-3, dt=1e-4)
+    max KE over the free second < 1e-12 J and max |v| < 1e-4 m/s (measured: KE below 1e-32 J,
+    |v| below 1.2e-14 m/s; with pback rho0 c0^2/100 and alpha 0: KE 1e-15 to 1.2e-14 J; with
+    pback B and alpha 0 it went unstable after 0.3 s, KE 3e-7 J)."""
+    r = sph_rest.column(steps=10000, every=1000, dx=2e-3, c0=10.0, mu=1e-3, dt=1e-4)
     print("KE", r["ke"], "vmax", r["vmax"])
     assert r["time"][-1] == pytest.approx(1.0)
     assert max(r["ke"]) < 1e-12
@@ -52,8 +52,7 @@ def test_random_bed_hydrostatic_gradient_and_slab_buoyancy(seed, eps, clumps):
     eps m / rhobar at the grains, sum_j m_j W_ij density; seed 1, pback 0): 0.987 / 0.991,
     0.976-1.008, 0.995, and the fluid moved at 1.3 mm/s rms under the damping
     (bench/RESULTS_sph_rest.md)."""
-    r = sph_rest.bed(seed=seed, eps=eps, clumps=clumps, extra="pback auto", n1=600, n2=400,
-                     free=False)
+    r = sph_rest.bed(seed=seed, eps=eps, clumps=clumps, n1=600, n2=400, free=False)
     print({k: v for k, v in r.items() if k not in ("ke", "vmax")})
     assert r["eps_nominal"] == pytest.approx(eps, abs=0.01)
     assert r["slope_bed"] == pytest.approx(1.0, abs=0.01)
@@ -64,51 +63,49 @@ def test_random_bed_hydrostatic_gradient_and_slab_buoyancy(seed, eps, clumps):
     assert r["total"] == pytest.approx(1.0, abs=0.01)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12, open: over a random bed the fluid is not yet "
-                   "at rest after the settling damping is removed (slow growth, fastest at the "
-                   "bed surface; bench/RESULTS_sph_rest.md)")
-def test_random_bed_kinetic_energy_bounded_without_damping():
-    """Random bed, seed 1, eps 0.45, pback auto: after 600 damped steps, 2000 free steps.
-    Bounded means the kinetic energy at the end is below 10 times its value 250 steps after
-    the damping is removed.  Measured: KE 4.7e-13 J 250 steps after release, 8.0e-9 J at the
-    end (exponential, e-fold about 100 steps; about 400 steps with pback 1000 Pa; the
-    diagnosis so far is in doc/pair_sph_porous.rst, "Known limitation")."""
-    r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto", n1=600, n2=2000)
-    print("KE", r["ke"])
-    assert r["ke"][-1] < 10 * r["ke"][1]
-
-
-def test_random_bed_alpha_delays_the_drift():
-    """The documented mitigation (doc/pair_sph_porous.rst, Known limitation): alpha 0.3
-    (artificial viscosity on approaching pairs), same bed as above, 600 damped + 3000 free
-    steps.  The kinetic energy must decay after the release: at the end below a tenth of its
-    value 500 steps after release, and never above that value.  Measured: 1.05e-13 J at 500,
-    1.5e-15 J at 3000 (without alpha: 4.7e-13 J at 250, 8.0e-9 J at 2000); growth resumes after
-    about 3500 steps (3.8e-13 J at 6000), which is why the strict xfail above stays."""
-    r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto alpha 0.3", n1=600, n2=3000, every=500)
+@pytest.mark.parametrize("seed,eps,clumps", BEDS)
+def test_random_bed_kinetic_energy_decays_without_damping(seed, eps, clumps):
+    """The beds above with the style's defaults (pback auto = B = rho0 c0^2/7, alpha 1): after
+    600 damped steps, 2000 free steps (0.2 s).  At rest means the kinetic energy does not grow:
+    at the end below its value 250 steps after the release, and never above 3 times that.
+    Measured (KE at 250 -> end, J): see the print; seed 1: decays monotonically over 6000 steps
+    (2.6e-15 at 500 -> 5.3e-18 at 5000, 7e-18 at 6000).  With the former rule (pback
+    rho0 c0^2/100, no artificial viscosity): 4.7e-13 -> 8.0e-9 J in 2000 steps (exponential,
+    e-fold about 100 steps, bench/RESULTS_sph_rest.md); with alpha 0.3 and that pback the
+    growth came back after 3500 steps, with pback B and alpha 0.3 after 2500."""
+    r = sph_rest.bed(seed=seed, eps=eps, clumps=clumps, n1=600, n2=2000)
     ke = r["ke"]
     print("KE", ke)
-    assert ke[-1] < 0.1 * ke[1]
-    assert max(ke[2:]) < ke[1]
+    assert ke[-1] < ke[1]
+    assert max(ke[1:]) < 3 * ke[1]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12, open: next to a membrane-like curved wall the "
-                   "fluid does not settle (bench/RESULTS_sph_rest.md, curved wall)")
 def test_random_bed_in_a_cylinder_curved_wall():
     """The bed of the tests above inside a vertical cylinder of radius 8 mm (a staircase wall
-    of boundary particles 2h thick, plates below and above), seed 1, porosity 0.45, pback
-    auto, 600 damped steps then 400 averaged (damped).  Must hold: slabs within 5 %, total
-    and the grains within 1.5 D of the curved wall within 1 % of Archimedes, gradients within
-    1 %, kinetic energy not growing under the damping.  Measured: slabs 0.84-1.07, total
-    0.974, wall shell 0.959 (radial force -0.075 of Archimedes), fluid gradient 1.010, KE
-    7e-10 -> 1.1e-7 J under the damping (rms 1.5 cm/s in the bottom layer); with alpha 0.3:
-    slabs 0.944-1.043, total 0.9994, KE 1.6e-10 -> 6.9e-9 J."""
-    r = sph_rest.bed(seed=1, eps=0.45, extra="pback auto", n1=600, n2=400, free=False, R=8e-3)
+    of boundary particles 2h thick, plates below and above: membrane-like), seed 1, porosity
+    0.45, defaults (pback auto = B, alpha 1), 600 damped steps then 400 averaged (damped).
+    Slabs within 5 %, the total and the grains within 1.5 D of the curved wall within 1 % of
+    Archimedes, their radial force below 1 % of it, gradients within 1 %, kinetic energy not
+    growing.  Measured: slabs 0.9947-1.0103, total 1.0023, wall shell 1.0025 (radial
+    -0.0037), gradients 1.0021 / 1.0014, KE 1.2e-12 -> 4.3e-13 J.  With the former rule
+    (pback rho0 c0^2/100, alpha 0): slabs 0.84-1.07, total 0.974, wall shell 0.959 (radial
+    -0.075), KE 7e-10 -> 1.1e-7 J under the damping."""
+    r = sph_rest.bed(seed=1, eps=0.45, n1=600, n2=400, free=False, R=8e-3)
     print({k: v for k, v in r.items() if k not in ("ke", "vmax", "vrms_layers")}, r["ke"])
     slabs = np.array(r["slabs"])
     assert np.abs(slabs - 1).max() < 0.05, slabs
     assert r["total"] == pytest.approx(1.0, abs=0.01)
     assert r["wall_shell"] == pytest.approx(1.0, abs=0.01)
+    assert abs(r["wall_shell_radial"]) < 0.01
     assert r["slope_bed"] == pytest.approx(1.0, abs=0.01)
     assert r["slope_fluid"] == pytest.approx(1.0, abs=0.01)
-    assert r["ke"][-1] < 3 * r["ke"][1]
+    assert r["ke"][-1] < r["ke"][0]
+
+
+def test_former_rule_drifts():
+    """The drift that the defaults remove, kept as a check that the bench can see it: pback
+    rho0 c0^2/100 (90 Pa) and alpha 0 on the seed-1 bed, 600 damped + 2000 free steps: the
+    kinetic energy grows (measured 4.7e-13 J at 250 steps, 2.4e-11 at 1500, 8.0e-9 at 2000)."""
+    r = sph_rest.bed(seed=1, eps=0.45, extra="pback 90 alpha 0", n1=600, n2=2000)
+    print("KE", r["ke"])
+    assert r["ke"][-1] > 100 * r["ke"][1]

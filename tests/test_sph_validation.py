@@ -80,7 +80,7 @@ def test_hydrostatic_gradient_after_settling(tmp_path):
 
 
 POIS = BOX + """
-pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 0.5 pback 2000
+pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 0.5 pback 2000 alpha 0
 pair_coeff * * fluid boundary
 neighbor 3e-4 bin
 fix g fluid gravity 2.0 vector 1 0 0
@@ -266,7 +266,8 @@ def test_extrapolated_wall_pressure_holds_with_walls_2h_thick(tmp_path):
     assert slope == pytest.approx(1.0, abs=0.01)
     assert az < 0.01 * G
     assert np.abs(d["vz"]).max() < 1e-4
-    c = _hydro_walls(tmp_path / "s", "4.1e-3", "")
+    # control without the artificial viscosity (alpha 0), which damps the thin wall's pull
+    c = _hydro_walls(tmp_path / "s", "4.1e-3", "alpha 0")
     assert np.abs(c["fz"] / c["mass"]).max() > 0.1 * G     # the control does see the thin wall
 
 

@@ -34,16 +34,16 @@ namespace DEMSPH {
     return (rhobar > 0.0) ? m / rhobar : 0.0;
   }
 
-  // background pressure of 'pback auto': rho0 c0^2 / 100.  The style's design bound
-  // c0 >= 10 |u|max keeps density variations below 1 %, and the Tait pressure of a density
-  // 1 % below the one at p = 0 is B (0.99^7 - 1) = -0.0097 rho0 c0^2: with this pback the
-  // pressure stays positive, so SPH's tensile instability (Swegle et al. 1995: negative
-  // pressure with the symmetric pressure force) does not start, in a set-up whose lowest
-  // pressure at rest is 0 (the top of a column initialised hydrostatically).  Much larger
-  // values are not better: pback = B made a closed column unstable after 0.3 s (measured).
+  // background pressure of 'pback auto': the Tait stiffness B = rho0 c0^2 / 7, so that
+  // p = B (rho / (eps rho0))^7 >= 0 for every density: SPH's tensile instability (Swegle et
+  // al. 1995: negative pressure with the symmetric pressure force) cannot start, and the
+  // pressure level is high enough against the porosity-gradient drift over random beds
+  // (bench/RESULTS_sph_rest.md: rho0 c0^2 / 100 let the fluid over a random bed drift; B with
+  // the default artificial viscosity alpha 1 holds it, a walled pure column and a curved wall
+  // too).  Without alpha, B made a closed pure column unstable after 0.3 s (measured).
   inline double tensile_safe_pback(double rho0, double c0)
   {
-    return 0.01 * rho0 * c0 * c0;
+    return rho0 * c0 * c0 / 7.0;
   }
 
   // accumulator of the corrected gradient; r = x_j - x_i, fdw = (1/r) dW/dr (grad_j W = r fdw)

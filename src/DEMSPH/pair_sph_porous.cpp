@@ -117,7 +117,8 @@ void PairSPHPorous::grow_grain()
 
 void PairSPHPorous::set_defaults()
 {
-  h = rho0 = c0 = mu = lambda = alpha = 0.0;
+  h = rho0 = c0 = mu = lambda = 0.0;
+  alpha = 1.0;    // default artificial viscosity (Monaghan 1992), see demsph_interp.h
   epsmin = 0.2;
   pback = 0.0;
   pback_auto = 1;    // default: pback auto (rho0 c0^2 / 100); pback 0 for the bare Tait law
@@ -208,7 +209,7 @@ void PairSPHPorous::settings(int narg, char **arg)
   // nu = lambda h c0 / 10 in 3d (Monaghan 2005): lambda from the physical viscosity
   if (!lambda_set) lambda = 10.0 * mu / (rho0 * h * c0);
   B = c0 * c0 * rho0 / 7.0;
-  // pback auto: rho0 c0^2 / 100, positive pressure within the 1 % density bound
+  // pback auto (default): B = rho0 c0^2 / 7, p >= 0 for every density
   if (pback_auto) pback = DEMSPH::tensile_safe_pback(rho0, c0);
 }
 
@@ -585,8 +586,8 @@ void PairSPHPorous::compute(int eflag, int vflag)
     MPI_Allreduce(&nneg, &nall, 1, MPI_DOUBLE, MPI_SUM, world);
     if (nall > 0.0 && !warned_tensile && comm->me == 0) {
       error->warning(FLERR, "Pair sph/porous: {:.0f} fluid particles have a negative pressure: SPH "
-                     "is tensile-unstable there (pback auto = rho0 c0^2/100 keeps p > 0 within the 1 % density "
-                     "bound)", nall);
+                     "is tensile-unstable there (the default pback auto = B = rho0 c0^2/7 keeps p >= 0 "
+                     "for every density)", nall);
     }
     if (nall > 0.0) warned_tensile = 1;
   }
