@@ -398,6 +398,16 @@ void PairGranularClump::coeff(int narg, char **arg)
       coeffs[t][t] = mat.c;
       setflag[t][t] = 1;
     }
+    // the mixed pairs of the named types are set here too (not left to init_one): pair
+    // hybrid maps a type pair to a sub-style only where that style's setflag is set, so
+    // with a second sub-style that covers every pair (sph/porous, zero) unset mixed pairs
+    // such as grain-membrane went to that style alone and had no contact at all
+    for (int t = 1; t <= ntypes; t++)
+      for (int u = t + 1; u <= ntypes; u++) {
+        if (strcmp(arg[3 + t], "NULL") == 0 || strcmp(arg[3 + u], "NULL") == 0) continue;
+        coeffs[t][u] = coeffs[u][t] = DEMSPH::mix_coeffs(coeffs[t][t], coeffs[u][u]);
+        setflag[t][u] = 1;
+      }
     return;
   }
 
