@@ -8,9 +8,14 @@ SPH spacing, LAYERS the boundary layers (thickness >= 2h for pair sph/porous wal
 extrapolate).  Writes OUT for ``read_data OUT add append`` (fluid type 3, boundary type 4,
 masses rho0 times the cell volume; set_sph saturate then sets the fluid masses) with the
 rings of demsph.specimen.sph_particles, and prints the counts."""
+import pathlib
 import sys
 
-from demsph.specimen import sph_particles, write_sph_particles
+try:
+    from demsph.specimen import sph_particles, write_sph_particles
+except ImportError:    # run from the repository without build/env.sh's PYTHONPATH
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "python"))
+    from demsph.specimen import sph_particles, write_sph_particles
 
 R, H, dx = (float(v) for v in sys.argv[1:4])
 layers, out = int(sys.argv[4]), sys.argv[5]
