@@ -1,0 +1,204 @@
+"""The saturated undrained triaxial test of the quick specimen
+(examples/triaxial_undrained/in.triaxial_undrained_saturated): the SPH pore fluid (pair
+sph/porous in hybrid/overlay with granular/clump, fix membrane/boundary, set_sph saturate,
+fix sph/drag) in the 200-clump specimen, sheared undrained by fix servo/undrained *field yes*.
+
+One module-scoped fixture runs stages 1-2 of the example (radius expansion, consolidation at
+50 kPa; 2 ranks, about 40 s) and keeps its consolidated restart; each test starts stage 3
+(the fluid) from it at the coarse SPH resolution of the example's quick settings (h = 6.97 mm,
+dx = 5.36 mm, 117 fluid and 1098 boundary particles, c0 = 10 m/s, alpha 1.0).  The
+pair-hybrid regression test needs no fixture."""
+import pathlib
+import shutil
+
+import numpy as np
+import pytest
+
+from conftest import parse_thermo, run_lmp
+
+EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "examples" / "triaxial_undrained"
+INPUT = EXAMPLE / "in.triaxial_undrained_saturated"
+QUICK = {"dx": 5.36e-3, "layers": 3, "aart": 1.0}
+
+
+@pytest.fixture(scope="module")
+def cons(tmp_path_factory):
+    from demsph.specimen import make_specimen, write_specimen
+    wd = tmp_path_factory.mktemp("saturated")
+    clumps, nodes, info = make_specimen(200, 12.5e-3)
+    write_specimen(wd / "data.specimen", clumps, nodes, info)
+    args = {"data": "data.specimen", "nrow": info["nrow"], "ncol": info["ncol"],
+            "first": info["first"], "H0": f"{info['H0']:.12g}", "stop12": "yes",
+            "restart": "cons.restart"}
+    log = run_lmp(INPUT.read_text(), wd, 2, variables=args, timeout=900)
+    assert (wd / "cons.restart").exists()
+    return dict(dir=wd, info=info, args=args, log=log)
+
+
+def stage3(cons, wd, **var):
+    """Stage 3 (+ 4) of the example from the fixture's consolidated restart."""
+    wd.mkdir(parents=True, exist_ok=True)
+    shutil.copy(cons["dir"] / "cons.restart", wd / "cons.restart")
+    args = dict(cons["args"], stop12="no", skip12="yes", fill=str(EXAMPLE / "sph_fill.py"),
+                python=shutil.which("python") or "python", **QUICK)
+    args.update(var)
+    log = run_lmp(INPUT.read_text(), wd, 2, variables=args, timeout=900)
+    return log, np.loadtxt(wd / args.get("out", "saturated.txt"))
+
+
+def test_granular_clump_in_hybrid_overlay_keeps_the_mixed_pairs(tmp_path):
+    """pair_coeff granular/clump file ... mat_1 mat_2 sets the mixed pair 1-2 itself: in
+    pair_style hybrid/overlay with a second sub-style that covers every type pair (here
+    *zero*, as sph/porous does), pair hybrid maps a pair to a sub-style only where its setflag
+    is set, and before the fix the grain-membrane pairs went to the other style alone: no
+    contact (measured on the consolidated specimen: 354 instead of 433 contact pairs, the
+    grains went through the membrane, "Lost atoms").  A grain (type 1, material grain)
+    pressed on a membrane particle (type 2, material membrane): the same contact force with
+    granular/clump alone and inside hybrid/overlay with zero.  Fails without the fix (force 0
+    in the hybrid run: checked once by reverting the mixed-pair loop of
+    PairGranularClump::coeff)."""
+    scene = """
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+comm_modify vel yes
+fix cl all property/atom d2_clump 4 ghost yes
+region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
+create_box 2 box
+create_atoms 1 single 0 0 0
+create_atoms 2 single 0.0026 0 0
+set atom 1 diameter 4.5e-3 density 2650
+set atom 2 diameter 0.87e-3 density 5e5
+{pair}
+neighbor 0.5e-3 bin
+compute pg all pair granular/clump
+thermo_style custom step c_pg[2]
+run 0
+variable fx equal fx[1]
+print "FX ${{fx}} NPAIR $(c_pg[2])"
+"""
+    out = {}
+    for k, pair in {
+        "alone": "pair_style granular/clump\npair_coeff * * file khalili2024.demsph grain membrane",
+        "hybrid": "pair_style hybrid/overlay granular/clump zero 0.015\n"
+                  "pair_coeff * * granular/clump file khalili2024.demsph grain membrane\n"
+                  "pair_coeff * * zero"}.items():
+        wd = tmp_path / k
+        wd.mkdir()
+        log = run_lmp(scene.format(pair=pair), wd, 1)
+        line = next(l for l in log.splitlines() if l.startswith("FX "))
+        out[k] = (float(line.split()[1]), float(line.split()[3]))
+    assert out["alone"][1] == 1 and out["alone"][0] < -1.0    # overlap 0.07 mm: a real contact
+    assert out["hybrid"][1] == 1
+    assert out["hybrid"][0] == pytest.approx(out["alone"][0], rel=1e-12)
+
+
+# columns of the example's output file (saturated.txt)
+EA, EV, Q, PP, U, DPTB, KEF, PMEAN = 1, 2, 3, 4, 5, 14, 12, 13
+
+
+def test_pore_pressure_front_after_the_start_of_loading(cons, tmp_path):
+    """The paper's transient phase: right after the top platen starts to move (0.05 m/s), a
+    pressure disturbance forms at the top and crosses the specimen (c0 = 10 m/s: one crossing
+    H/c0 = 4.7 ms = 2370 steps; its scale rho0 c0 v = 500 Pa).  Two runs from the same
+    saturated state (500 steps of settling): loaded, and with the platen held (vshear 0), so
+    that the drift of the fluid (doc/pair_sph_porous.rst, known limitation) cancels; the
+    signal is the difference (loaded - held) of the top-minus-bottom EOS pressure on the axis
+    (fluid within dx of the axis, top and bottom quarters of the height), every 20 steps.
+    Measured: it grows from 0 to -268 Pa at 1560 steps (0.66 H/c0; the top goes below the
+    bottom: the dense skeleton dilates at the moving platen first), decays to -218 Pa at
+    2200-2300 steps (19 % below the peak), then grows again with the continued loading
+    (-293 Pa at 3000 steps).  Asserted: a peak of at least 150 Pa within the first crossing,
+    not at its start, and a decay of at least 10 % within 1000 steps after it.  Fails when
+    the loaded run does not load (vshear 0 in both: the difference is 0; checked once)."""
+    runs = {}
+    for k, v in (("load", 0.05), ("hold", 0.0)):
+        log, out = stage3(cons, tmp_path / k, nsat=500, nload=3000, vshear=v, nprint=20,
+                          nthermo=500, out="front.txt")
+        runs[k] = out
+    a, b = runs["load"], runs["hold"]
+    n = min(len(a), len(b))
+    s = np.abs(a[:n, DPTB] - b[:n, DPTB])
+    steps = a[:n, 0] - a[0, 0]
+    np.savetxt(tmp_path / "front_signal.txt", np.column_stack([steps, s]))
+    first = steps <= 2370
+    k = int(np.argmax(np.where(first, s, -1.0)))
+    assert s[k] > 150.0, f"no pressure front: largest |dp| {s[k]:.1f} Pa in the first crossing"
+    assert 200 <= steps[k], f"peak at the start ({steps[k]} steps): not a front"
+    after = (steps > steps[k]) & (steps <= steps[k] + 1000)
+    assert s[after].min() < 0.9 * s[k], \
+        f"no decay after the peak {s[k]:.1f} Pa at {steps[k]}: min {s[after].min():.1f} Pa"
+
+
+DRY = r"""
+units           si
+atom_style      sphere
+atom_modify     map array
+boundary        f f f
+newton          on
+processors      1 1 *
+read_restart    cons.restart
+comm_modify     vel yes cutoff 8e-3
+fix             cl all property/atom d2_clump 4 ghost yes
+neighbor        0.5e-3 bin
+neigh_modify    exclude type 2 2
+pair_style      granular/clump dtsafety 0.8
+pair_coeff      * * file khalili2024.demsph grain membrane grain grain
+fix             bot grains wall/clump file khalili2024.demsph grain zplane 0 NULL friction no dtsafety 0.8
+fix             top grains wall/clump file khalili2024.demsph grain zplane NULL {H0} friction no &
+                motion velocity -{v} area v_A dtsafety 0.8
+compute         tx grains triaxial membrane mb walls bot top
+variable        A equal c_tx
+{servo}
+fix             mb memb membrane grid {nrow} {ncol} {first} axis 0 0 pressure {pressure} &
+                kspring 3000 tension 0.1 damping 10 walls bot top
+fix             ig grains nve/clump damp 0.7
+fix             im memb nve/clump damp 0.1
+timestep        2e-6
+variable        ea equal c_tx[3]
+variable        q  equal {q}
+variable        pp equal {pp}
+fix             pr all print 200 "$(v_ea:%.6g) $(v_q:%.6g) $(v_pp:%.6g)" file path.txt screen no
+thermo          5000
+run             {n}
+"""
+
+
+def test_drained_and_undrained_reach_the_same_stress_ratio(cons, tmp_path):
+    """Drained vs undrained consistency: from the one consolidated restart of the fixture
+    (dense, porosity 0.304), a drained test (membrane at 50 kPa) and an undrained one (fix
+    servo/undrained, membrane at 50 kPa - u) sheared to 10 % axial strain at 0.1 m/s (twice
+    the example's speed, to keep the test cheap: 23 700 steps each, dry: the fluid's EOS field
+    changes the undrained q, u, p' by 1-4 % in 1 % bins to 5 %, examples/triaxial_undrained
+    README).  At large strain both paths approach the critical state, the same stress ratio
+    q/p'.  Measured (mean of the outputs at 8-10 %): drained 1.408, undrained 1.484 (5.4 %
+    apart; the README's dry example: 1.44 at 12-15 % drained, 1.38 at 8-10 % undrained).  The
+    bound 15 % is one and a half times the +-10 % scatter of single 2 % bins of this
+    200-clump specimen (examples/triaxial_drained/README.md); it holds the README's 4 % (dense)
+    and 8 % (loose) differences.  Fails if the undrained path used the total mean stress
+    p' + u instead of p' (checked once: undrained ratio 2.417).  About 40-60 s with the
+    fixture."""
+    info = cons["info"]
+    common = dict(H0=f"{info['H0']:.12g}", nrow=info["nrow"], ncol=info["ncol"],
+                  first=info["first"], v=0.1)
+    n = int(np.ceil(0.10 * 0.04742 / (0.1 * 2e-6)))
+    scenes = {
+        "drained": DRY.format(servo="", pressure="50e3", q="c_tx[5]-50e3",
+                              pp="(c_tx[5]+2*50e3)/3", n=n, **common),
+        "undrained": DRY.format(
+            servo="fix und all servo/undrained triaxial tx sigma3 50e3 kskel 1e7\n"
+                  "variable p3 equal 50e3-f_und", pressure="v_p3", q="f_und[6]",
+            pp="f_und[7]", n=n, **common),
+    }
+    ratio = {}
+    for k, text in scenes.items():
+        wd = tmp_path / k
+        wd.mkdir()
+        shutil.copy(cons["dir"] / "cons.restart", wd / "cons.restart")
+        run_lmp(text, wd, 2, timeout=900)
+        a = np.loadtxt(wd / "path.txt")
+        late = a[:, 0] >= 0.08
+        ratio[k] = float(np.mean(a[late, 1] / a[late, 2]))
+    print("RATIO", ratio)
+    assert ratio["undrained"] == pytest.approx(ratio["drained"], rel=0.15), ratio
