@@ -77,6 +77,7 @@ PairGranularClump::PairGranularClump(LAMMPS *lmp) : Pair(lmp)
   sph = nullptr;
   maxsph = 0;
   coeffs = nullptr;
+  filemix = nullptr;
   onerad_dynamic = onerad_frozen = maxrad_dynamic = maxrad_frozen = nullptr;
   freeze_group_bit = 0;
   contact_stats[0] = contact_stats[1] = 0.0;
@@ -105,6 +106,7 @@ PairGranularClump::~PairGranularClump()
     memory->destroy(setflag);
     memory->destroy(cutsq);
     memory->destroy(coeffs);
+    memory->destroy(filemix);
     delete[] onerad_dynamic;
     delete[] onerad_frozen;
     delete[] maxrad_dynamic;
@@ -364,9 +366,11 @@ void PairGranularClump::allocate()
   memory->create(setflag, n + 1, n + 1, "pair:setflag");
   memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
   memory->create(coeffs, n + 1, n + 1, "pair:coeffs");
+  memory->create(filemix, n + 1, n + 1, "pair:filemix");
   for (int i = 0; i <= n; i++)
     for (int j = 0; j <= n; j++) {
       setflag[i][j] = 0;
+      filemix[i][j] = 0;
       coeffs[i][j] = {0.0, 0.0, 0.0, 0.0, 0.0};
     }
   onerad_dynamic = new double[n + 1];
@@ -401,12 +405,16 @@ void PairGranularClump::coeff(int narg, char **arg)
     // the mixed pairs of the named types are set here too (not left to init_one): pair
     // hybrid maps a type pair to a sub-style only where that style's setflag is set, so
     // with a second sub-style that covers every pair (sph/porous, zero) unset mixed pairs
-    // such as grain-membrane went to that style alone and had no contact at all
+    // such as grain-membrane went to that style alone and had no contact at all.  A pair
+    // set explicitly (pair_coeff I J ...) is kept; a file-mixed pair is mixed again at
+    // every init_one, as an unset one would be
     for (int t = 1; t <= ntypes; t++)
       for (int u = t + 1; u <= ntypes; u++) {
         if (strcmp(arg[3 + t], "NULL") == 0 || strcmp(arg[3 + u], "NULL") == 0) continue;
+        if (setflag[t][u] && !filemix[t][u]) continue;
         coeffs[t][u] = coeffs[u][t] = DEMSPH::mix_coeffs(coeffs[t][t], coeffs[u][u]);
         setflag[t][u] = 1;
+        filemix[t][u] = 1;
       }
     return;
   }
@@ -425,6 +433,7 @@ void PairGranularClump::coeff(int narg, char **arg)
     for (int j = MAX(jlo, i); j <= jhi; j++) {
       coeffs[i][j] = coeffs[j][i] = c;
       setflag[i][j] = 1;
+      filemix[i][j] = 0;
       count++;
     }
   if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients");
@@ -529,7 +538,7 @@ void PairGranularClump::check_clump_data()
 
 double PairGranularClump::init_one(int i, int j)
 {
-  if (setflag[i][j] == 0) {
+  if (setflag[i][j] == 0 || filemix[i][j]) {
     if (!setflag[i][i] || !setflag[j][j])
       error->all(FLERR, "Pair granular/clump coefficients for types {} {} are not set", i, j);
     coeffs[i][j] = DEMSPH::mix_coeffs(coeffs[i][i], coeffs[j][j]);

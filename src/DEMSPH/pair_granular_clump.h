@@ -58,6 +58,7 @@ class PairGranularClump : public Pair {
   DEMSPH::RadialTallies tallies;    // sums for readers (compute triaxial), demsph_tally.h
 
   DEMSPH::ContactCoeffs **coeffs;    // per type pair (after mixing)
+  int **filemix;    // 1: pair I,J set by mixing in the file form of pair_coeff (not explicit)
   double *onerad_dynamic, *onerad_frozen, *maxrad_dynamic, *maxrad_frozen;
 
   class FixDummy *fix_dummy;
