@@ -13,7 +13,7 @@ CASES = [(2e-3, 4e-3), (1.5e-3, 3e-3), (1e-3, 2e-3), (4e-3 / 3, 4e-3)]
 for dx, h in CASES:
     for seed in (1, 2):
         try:
-            r = sph_rest.bed(seed=seed, eps=0.45, extra="pback auto", n1=600, n2=400, free=False,
+            r = sph_rest.bed(seed=seed, eps=0.45, n1=600, n2=400, free=False,
                              dx=dx, h=h, gam=1.6e-3 * (dx / 2e-3) ** 3)
             out = dict(dx=dx, h=h, seed=seed, slope_bed=r["slope_bed"], slope_fluid=r["slope_fluid"],
                        slabs_min=min(r["slabs"]), slabs_max=max(r["slabs"]), total=r["total"],
