@@ -79,14 +79,15 @@ def test_hydrostatic_saturation_of_a_random_bed(tmp_path, nprocs):
 
 
 def test_uniform_density_and_no_boundary(tmp_path):
-    """density RHO without hydrostatic: rhobar = eps RHO at every fluid particle; boundary
-    particles keep their masses (with a warning that says so)."""
+    """density RHO without hydrostatic: rhobar = eps RHO at every fluid particle; a group of
+    fluid particles leaves the boundary masses alone; a group with boundary particles and no
+    boundary VOL is an ERROR (their volume would be wrong silently)."""
     d, log = saturate(tmp_path, "set_sph fluid saturate density 1010\n")
     fl, bd = d["type"] == 1, d["type"] == 2
     assert np.abs(d["d_demsph_rhobar"][fl] / (1010 * d["d_demsph_eps"][fl]) - 1).max() < 1e-12
     assert np.all(d["mass"][bd] == 8e-6)
-    d, log = saturate(tmp_path, "set_sph all saturate density 1010\n")
-    assert "boundary particles in group all keep their masses" in log
+    with pytest.raises(RuntimeError, match="holds 128 boundary particles: give boundary VOL"):
+        saturate(tmp_path, "set_sph all saturate density 1010\n")
 
 
 @pytest.mark.parametrize("cmd,msg", [

@@ -143,9 +143,9 @@ void SetSPH::command(int narg, char **arg)
   MPI_Allreduce(&nf_local, &nf, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   MPI_Allreduce(&nb_local, &nb, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (nf == 0) error->all(FLERR, "set_sph group {} has no fluid particles of pair sph/porous", gname);
-  if (nb > 0 && bvol < 0.0 && comm->me == 0)
-    error->warning(FLERR, "set_sph: {} boundary particles in group {} keep their masses (give "
-                   "boundary VOL to set them to rho_f VOL)", nb, gname);
+  if (nb > 0 && bvol < 0.0)
+    error->all(FLERR, "set_sph: group {} holds {} boundary particles: give boundary VOL (their "
+               "masses become rho_f VOL) or use a group of fluid particles only", gname, nb);
 
   if (bvol > 0.0)
     for (int i = 0; i < nlocal; i++)
@@ -183,7 +183,7 @@ void SetSPH::command(int narg, char **arg)
                    "change {:.3g}), fluid mass {:.8g}{}\n", nf, MIN(k, niter), change, all,
                    bvol > 0.0 ? fmt::format(", {} boundary particles set to rho_f x {:.6g}", nb, bvol)
                               : std::string());
-  if (change >= tol && comm->me == 0)
-    error->warning(FLERR, "set_sph: masses not converged to {} after {} updates (last change {:.3g})",
-                   tol, niter, change);
+  if (change >= tol)
+    error->all(FLERR, "set_sph: masses not converged to tolerance {} after {} updates (last change "
+               "{:.3g}): raise iterate", tol, niter, change);
 }
