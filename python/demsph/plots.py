@@ -6,7 +6,9 @@
 Inputs are the ``fix print`` files of examples/triaxial_undrained (columns ``step eps_a
 eps_v q p_eff u ...``) and examples/triaxial_drained (``step eps_a eps_v q p_eff sigma1
 ...``): the column names come from the file's ``#`` title line; a directory stands for its
-``*.txt`` files that have such a title (dense.txt, loose.txt, ...).  Lines repeated at the
+``*.txt`` files that have such a title (dense.txt, loose.txt, ...), and a run directory
+of demsph.triaxial also for its fluid snapshots (field.dump or field.h5, when no
+--snapshots are given).  Lines repeated at the
 same step (the first output of each ``run`` of a chunked shearing) are kept once.
 
 Writes into --out (default: RUN_DIR/plots, or ./plots for files):
@@ -45,6 +47,7 @@ import numpy as np
 
 M_TAIL = 0.2
 SMOOTH_EPS = 0.01
+H_DEFAULT = 6.97e-3
 
 
 # ------------------------------------------------------------------------------ reading
@@ -368,7 +371,7 @@ def main(argv=None):
     ap.add_argument("--column", default="f_und", help="pressure column of the dumps (f_und)")
     ap.add_argument("--types", default="3", help="atom types of the fluid, comma-separated (3); "
                     "'all' for every atom of the dump")
-    ap.add_argument("--h", type=float, default=6.97e-3, help="SPH smoothing length (6.97e-3 m)")
+    ap.add_argument("--h", type=float, default=H_DEFAULT, help="SPH smoothing length (6.97e-3 m)")
     ap.add_argument("--mass", default="mass", help="mass column for V = m/rho (if dumped)")
     ap.add_argument("--rho", default="d_demsph_rhobar", help="density column for V = m/rho")
     ap.add_argument("--strains", default="0.01,0.03,0.05",
@@ -392,6 +395,15 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     summaries = [summarize(r) for r in runs]
     written = plot_curves(runs, summaries, out)
+    first = Path(a.inputs[0])
+    if not a.snapshots and len(a.inputs) == 1 and first.is_dir():
+        # a run directory of demsph.triaxial: its fluid snapshots and smoothing length
+        for cand in ("field.dump", "field.h5"):
+            if (first / cand).is_file():
+                a.snapshots = [str(first / cand)]
+        rj = first / "run.json"
+        if a.snapshots and rj.is_file() and a.h == H_DEFAULT:
+            a.h = float(json.loads(rj.read_text())["config"]["field"]["h"])
     if a.snapshots:
         types = None if a.types == "all" else [int(t) for t in a.types.split(",")]
         snaps = load_field_history(a.snapshots, a.column, types)
