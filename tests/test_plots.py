@@ -432,3 +432,18 @@ def test_driver_short_run_on_two_ranks(tmp_path):
     nfirst = 300 // 50 + 1                             # rows up to the first chunk's end
     assert np.array_equal(a[:nfirst], d[:nfirst])
     assert len(d) == len(a)
+
+
+def test_driver_lammps_error_is_reported(tmp_path):
+    """A time step beyond the stable limit: the guard stops the first run of stage 1; the
+    driver says so on rank 0 and exits with status 1."""
+    cfg = _cfg(tmp_path, SHORT.replace("nprint = 50", "nprint = 50\ndt = 1e-4"))
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT / "python") + os.pathsep + env.get("PYTHONPATH", "")
+    r = subprocess.run(["mpirun", "-np", "2", "-x", "LAMMPS_PLUGIN_PATH", "-x", "LAMMPS_POTENTIALS",
+                        "-x", "LD_LIBRARY_PATH", "-x", "PYTHONPATH", sys.executable, "-m",
+                        "demsph.triaxial", str(cfg)], env=env, capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode != 0
+    lines = [l for l in r.stdout.splitlines() if "LAMMPS stopped in stages 1-2" in l]
+    assert len(lines) == 1 and "ERROR" in lines[0], r.stdout + r.stderr

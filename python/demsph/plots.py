@@ -302,41 +302,56 @@ def field_phases(snaps, eps, column, threshold, hold):
 
 
 def plot_field_maps(snaps, eps, strains, column, h, out, nx=61, nz=101, mass=None, rho=None):
-    from .fields import interpolate, plane_grid
+    """Pore-pressure maps on the central vertical plane y = 0 at the snapshots nearest to
+    the given strains: one panel per strain, each with its own colour scale (levels from
+    the 1st to the 99th percentile of its values, so that a stray particle does not flatten
+    the map); blank where no fluid particle is within h.  The plane spans the same x and z
+    for all panels: |x| up to the largest 99th percentile of the particles' distance to the
+    axis, z over the particles' range."""
+    from .fields import _pairs_within, interpolate, plane_grid
     plt = _plt()
     picks = []
     for e in strains:
         k = int(np.argmin(np.abs(eps - e)))
         if k not in picks:
             picks.append(k)
-    fig, ax = plt.subplots(1, len(picks), figsize=(2.6 * len(picks) + 1.2, 4.4), squeeze=False)
-    maps = []
-    for k in picks:
+    R = max(float(np.percentile(np.hypot(snaps[k]["x"], snaps[k]["y"]), 99)) for k in picks)
+    z0 = min(float(np.min(snaps[k]["z"])) for k in picks)
+    z1 = max(float(np.max(snaps[k]["z"])) for k in picks)
+    pts, xg, zg = plane_grid(-R, R, z0, z1, nx, nz)
+    fig, ax = plt.subplots(1, len(picks), figsize=(2.9 * len(picks), 4.6), squeeze=False)
+    for a, k in zip(ax[0], picks):
         s = snaps[k]
         X = s.positions
-        R = float(np.max(np.hypot(X[:, 0], X[:, 1])))
-        z0, z1 = float(X[:, 2].min()), float(X[:, 2].max())
-        pts, xg, zg = plane_grid(-R, R, z0, z1, nx, nz)
         kw = {}
         if mass and rho and mass in s and rho in s:
             kw = {"mass": s[mass], "rho": s[rho]}
-        v = interpolate(pts, X, s[column], h, **kw).reshape(nz, nx)
-        maps.append((xg, zg, v))
-    finite = np.concatenate([m[2][np.isfinite(m[2])] for m in maps])
-    vmin, vmax = (float(finite.min()), float(finite.max())) if len(finite) else (0, 1)
-    levels = np.linspace(vmin, vmax, 15) if vmax > vmin else 15
-    cs = None
-    for a, k, (xg, zg, v) in zip(ax[0], picks, maps):
-        cs = a.contourf(1e3 * xg, 1e3 * zg, v / 1e3, levels=levels / 1e3 if not isinstance(levels, int) else levels,
-                        cmap="coolwarm")
+        v = interpolate(pts, X, s[column], h, **kw)
+        near = np.zeros(len(pts), bool)
+        ii, _ = _pairs_within(pts, X, h)
+        near[ii] = True
+        v[~near] = np.nan
+        v = v.reshape(nz, nx)
+        fin = v[np.isfinite(v)]
+        lo, hi = (np.percentile(fin, [1, 99]) if len(fin) else (0.0, 1.0))
+        if not hi > lo:
+            lo, hi = lo - 1.0, hi + 1.0
+        cs = a.contourf(1e3 * xg, 1e3 * zg, np.clip(v, lo, hi) / 1e3,
+                        levels=np.linspace(lo, hi, 13) / 1e3, cmap="coolwarm")
         a.set_aspect("equal")
-        a.set_title(f"eps_a {100 * eps[k]:.2f} %\nstep {snaps[k].step}", fontsize=8)
+        a.set_title(f"eps_a {100 * eps[k]:.2f} %  (step {s.step})\nmean {np.mean(s[column]) / 1e3:.1f} kPa",
+                    fontsize=8)
         a.set_xlabel("x (mm)")
+        cb = fig.colorbar(cs, ax=a, orientation="horizontal", pad=0.13, shrink=0.95)
+        cb.set_label(f"{column} (kPa)", fontsize=8)
+        cb.ax.tick_params(labelsize=7)
+        for t in cb.ax.get_xticklabels()[1::2]:
+            t.set_visible(False)
     ax[0, 0].set_ylabel("z (mm)")
-    if cs is not None:
-        fig.colorbar(cs, ax=ax[0].tolist(), label=f"pore pressure {column} (kPa)", shrink=0.85)
+    fig.suptitle("pore pressure on the central vertical plane y = 0 (Wendland C2, first-order MLS)",
+                 fontsize=9)
     f = out / "pore_pressure_map.png"
-    fig.savefig(f, dpi=110)
+    fig.savefig(f, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return f, [float(eps[k]) for k in picks]
 

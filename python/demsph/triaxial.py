@@ -13,7 +13,9 @@ input stopping before its shearing run (``-var noshear yes``); the driver then r
 shearing in chunks of ``progress_steps`` steps and prints after each on rank 0 the axial
 strain, q, u (undrained), the steps per second and the estimated time to finish.  At the
 end it writes RUN_DIR/run.json (config, timings, final state) and, with ``plots = true``,
-the plots of demsph.plots into RUN_DIR/plots.
+the plots of demsph.plots into RUN_DIR/plots.  A LAMMPS error during the shearing (e.g.
+lost atoms) ends the shearing: run.json gets its message ("error"), the plots are made
+of the output written so far, and the exit status is 1.
 
 Config (TOML; the keys, their defaults and meaning are in CONFIG_KEYS below and in
 doc/howto_triaxial_workflow.rst):
@@ -93,6 +95,10 @@ PREPS = ("grain_dense", "grain_prep", "grain_loose")
 
 class ConfigError(ValueError):
     pass
+
+
+class StageError(RuntimeError):
+    """LAMMPS stopped before the shearing (the message is printed on rank 0)."""
 
 
 def _typename(t):
@@ -260,7 +266,12 @@ def run(cfg, out=sys.stdout):
         say("[demsph.triaxial] stages 1-2: radius expansion and consolidation"
             + (" and fluid settling" if r["fluid"] == "saturated" else "")
             + f" (LAMMPS log: log.{name}) ...")
-        lmp.file(r["input_path"])
+        try:
+            lmp.file(r["input_path"])
+        except Exception as e:         # noqa: BLE001
+            msg = str(e).strip().splitlines()[0]
+            say(f"[demsph.triaxial] LAMMPS stopped in stages 1-2: {msg} (log.{name})")
+            raise StageError(msg) from None
         s0 = int(lmp.get_thermo("step"))
         tprep = time.time() - t1
         say(f"[demsph.triaxial] prepared in {tprep:.1f} s ({s0} steps, {s0 / max(tprep, 1e-9):.0f} steps/s)")
@@ -278,10 +289,17 @@ def run(cfg, out=sys.stdout):
             f"{r['progress_steps']}")
         done = 0
         t2 = time.time()
+        error = None
+        ea = q = u = ev = float("nan")
         while done < nshear:
             n = min(r["progress_steps"], nshear - done)
             tc = time.time()
-            lmp.command(f"run {n} start {s0} stop {s0 + nshear}")
+            try:
+                lmp.command(f"run {n} start {s0} stop {s0 + nshear}")
+            except Exception as e:     # noqa: BLE001  (a LAMMPS error: keep what was written)
+                error = str(e).strip().splitlines()[0]
+                say(f"[demsph.triaxial] LAMMPS stopped in the chunk after step {s0 + done}: {error}")
+                break
             dtc = time.time() - tc
             done += n
             sps = n / max(dtc, 1e-9)
@@ -297,17 +315,18 @@ def run(cfg, out=sys.stdout):
                 f"ETA {_fmt_time(eta)}")
         tshear = time.time() - t2
         final = {"eps_a": ea, "q": q}
-        if undrained:
-            final["u"] = u
-            final["largest_abs_eps_v"] = lmp.extract_variable("evmx")
-            final["p_eff"] = lmp.extract_variable("ppu")
-        else:
-            final["eps_v"] = ev
-            final["p_eff"] = lmp.extract_variable("pp")
-        final["escapes"] = lmp.extract_variable("esc")
-        if dumpfile:
-            lmp.command("undump fld")
-        say(f"[demsph.triaxial] sheared in {tshear:.1f} s ({nshear / max(tshear, 1e-9):.0f} steps/s): "
+        if error is None:
+            if undrained:
+                final["u"] = u
+                final["largest_abs_eps_v"] = lmp.extract_variable("evmx")
+                final["p_eff"] = lmp.extract_variable("ppu")
+            else:
+                final["eps_v"] = ev
+                final["p_eff"] = lmp.extract_variable("pp")
+            final["escapes"] = lmp.extract_variable("esc")
+            if dumpfile:
+                lmp.command("undump fld")
+        say(f"[demsph.triaxial] sheared {done} steps in {tshear:.1f} s ({done / max(tshear, 1e-9):.0f} steps/s): "
             + ", ".join(f"{k} {x:.6g}" for k, x in final.items()))
     finally:
         lmp.close()
@@ -315,7 +334,7 @@ def run(cfg, out=sys.stdout):
     info = {"config": cfg, "specimen": svars, "vars": v, "steps_preparation": s0,
             "steps_shearing": nshear, "time_preparation_s": tprep, "time_shearing_s": tshear,
             "time_total_s": time.time() - t0, "ranks": comm.Get_size(), "final": final,
-            "output": v["out"], "dump": dumpfile}
+            "output": v["out"], "dump": dumpfile, "steps_sheared": done, "error": error}
     if me == 0:
         (rd / "run.json").write_text(json.dumps(info, indent=1) + "\n")
         if r["plots"]:
@@ -326,10 +345,14 @@ def run(cfg, out=sys.stdout):
                           "--strains", ",".join(repr(e) for e in fld["strains"])]
                 pcol = "f_und" if "f_und" in fld["columns"].split() else "d_demsph_pf"
                 pargs += ["--column", pcol]
-            with contextlib.redirect_stdout(io.StringIO()) as buf:
-                plots.main(pargs)
-            say("[demsph.triaxial] " + buf.getvalue().strip().replace("\n", "\n[demsph.triaxial] "))
-        say(f"[demsph.triaxial] done in {_fmt_time(time.time() - t0)}: {rd / v['out']}, run.json")
+            try:
+                with contextlib.redirect_stdout(io.StringIO()) as buf:
+                    plots.main(pargs)
+                say("[demsph.triaxial] " + buf.getvalue().strip().replace("\n", "\n[demsph.triaxial] "))
+            except (Exception, SystemExit) as e:   # noqa: BLE001  (the run's files stay)
+                say(f"[demsph.triaxial] plots failed: {e}")
+        say(f"[demsph.triaxial] {'done' if error is None else 'FAILED'} in {_fmt_time(time.time() - t0)}: "
+            f"{rd / v['out']}, run.json" + (f" (error: {error})" if error else ""))
     return info
 
 
@@ -347,8 +370,11 @@ def main(argv=None):
     if a.check:
         print(json.dumps(cfg, indent=1))
         return 0
-    run(cfg)
-    return 0
+    try:
+        info = run(cfg)
+    except StageError:
+        return 1
+    return 0 if info["error"] is None else 1
 
 
 if __name__ == "__main__":
