@@ -252,10 +252,10 @@ def run(cfg, out=sys.stdout):
     say(f"[demsph.triaxial] {r['test']} {r['fluid']} test '{name}' on {comm.Get_size()} ranks in {rd}\n"
         f"[demsph.triaxial] specimen: {cfg['specimen']['n']} clumps, H0 {svars['H0']} m "
         f"({time.time() - t0:.1f} s); input {r['input_path']}")
-    (rd / "cmdline.txt").write_text("lmp -in " + r["input_path"] + " " + " ".join(
-        f"-var {k} {x}" for k, x in v.items()) + "\n") if me == 0 else None
-    if os.path.exists(v["out"]) and me == 0:
-        os.remove(v["out"])            # fix print appends to nothing: a fresh file per run
+    if me == 0:
+        # the equivalent lmp command line (values with spaces would need quotes)
+        (rd / "cmdline.txt").write_text("lmp -in " + r["input_path"] + " " + " ".join(
+            f"-var {k} {x}" for k, x in v.items()) + "\n")
     comm.Barrier()
     lmp = lammps(cmdargs=args, comm=comm)
     try:
