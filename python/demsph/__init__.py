@@ -4,6 +4,17 @@ demsph.clumps
     Random, overlap-free placement of two-sphere clumps in a box or a vertical cylinder
     and a LAMMPS data-file writer (``Atoms # sphere`` plus a ``Clumps`` section for
     ``fix property/atom d2_clump 4``).  Command line: ``python -m demsph.clumps --help``.
+demsph.specimen
+    Triaxial specimens with their membrane (``python -m demsph.specimen --help``).
+demsph.triaxial
+    The triaxial workflow from a TOML config through the lammps module under mpi4py
+    (``mpirun -np 2 ... python -m demsph.triaxial CONFIG.toml``).
+demsph.plots
+    Curves, stress paths, pore-pressure maps and summary.json of triaxial runs
+    (``python -m demsph.plots RUN_DIR``).
+demsph.fields
+    Readers of SPH snapshots (dump custom text, demsph-h5), the solver's Wendland C2
+    interpolation, phases of the pore-pressure field.
 
 The names below are imported lazily, so that ``python -m demsph.clumps`` does not import
 the module twice.
