@@ -229,6 +229,57 @@ write_dump all custom cont.dump id x y z vx vy vz fx fy fz d_demsph_pf d_demsph_
     np.testing.assert_allclose(out["d_demsph_pf"], ref["d_demsph_pf"], rtol=1e-10, atol=1e-8)
 
 
+def test_restart_keeps_alpha_and_the_other_settings(tmp_path, monkeypatch):
+    """Settings away from their defaults (alpha 0.37, lambda 0.2, viscosity all, pback 777,
+    epsmin 0.2) survive write_restart / read_restart: read back through extract(), and the
+    continued run equals the uninterrupted one (with the defaults restored instead, alpha 1
+    and pback B = rho0 c0^2/7, the forces would differ at the first step)."""
+    src = MOMENTUM.replace("pback 1000 property none",
+                           "pback 777 property none alpha 0.37 lambda 0.2 viscosity all epsmin 0.2")
+    assert "alpha 0.37" in src
+    run_lmp(src.replace("run 200\n", "run 100\nwrite_restart mid.restart\nrun 100\n"), tmp_path, 1)
+    ref = read_dump(tmp_path / "final.dump")
+    monkeypatch.chdir(tmp_path)
+    L = new_lammps()
+    try:
+        L.command("read_restart mid.restart")
+        assert L.extract_pair("alpha") == 0.37
+        assert L.extract_pair("lambda") == 0.2
+        assert L.extract_pair("pback") == 777.0
+        assert L.extract_pair("epsmin") == 0.2
+        L.commands_string("""
+neighbor 0.3e-3 bin
+fix nve all nve
+timestep 1e-5
+run 100
+write_dump all custom cont.dump id x y z vx vy vz fx fy fz d_demsph_pf d_demsph_eps modify sort id format float %.17g
+""")
+    finally:
+        L.close()
+    out = read_dump(tmp_path / "cont.dump")
+    for k in ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"):
+        np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-12 * max(np.abs(ref[k]).max(), 1e-30))
+
+
+def test_newton_off_gives_the_newton_on_forces(tmp_path):
+    """The SPH pair forces are evaluated once per pair on a half list and the grain-particle
+    forces once on the grains' lists; with newton_pair on, the reactions on ghosts are
+    reverse-communicated, with it off each rank adds them itself (pass 2b for ghost grains).
+    Both ways, on 1 and 2 ranks, give the same forces to round-off (grains and fluid, with
+    viscosity, 10 steps)."""
+    src = MOMENTUM.replace("run 200", "run 10")
+    run_lmp(src, tmp_path, 1)
+    ref = read_dump(tmp_path / "final.dump")
+    for np_, newton in ((1, "off"), (2, "off"), (2, "on")):
+        run_lmp(f"newton {newton}\n" + src, tmp_path, np_)
+        out = read_dump(tmp_path / "final.dump")
+        for k in ("fx", "fy", "fz"):
+            scale = np.abs(ref[k]).max()
+            np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-9 * scale,
+                                       err_msg=f"{k}, {np_} ranks, newton {newton}")
+        np.testing.assert_allclose(out["d_demsph_pf"], ref["d_demsph_pf"], rtol=1e-12, atol=1e-9)
+
+
 HYBRID = """
 units si
 atom_style sphere

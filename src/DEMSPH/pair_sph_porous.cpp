@@ -18,9 +18,11 @@
    particle exchange is antisymmetric (total momentum exact) and, with the corrected G, a
    uniform pressure (pback, a mean pore pressure) gives no force on a grain.
 
-   Virial (full list, every pair seen from both sides with the same symmetric s_ab, so
-   ev_tally_full gives each side half of r_ab (x) F_ab): pressure and viscous pair forces,
-   global and per atom.  Energy: the internal energy of the Tait fluid per fluid particle,
+   Forces: every pair force is antisymmetric; the SPH pairs are evaluated once on a half
+   list (derived from the full list the sums use), the grain-particle pairs once on the
+   grains' full lists; with newton_pair the reaction on a ghost is reverse-communicated.
+   Virial (ev_tally / ev_tally_xyz of each pair once): pressure, viscous and grain-particle
+   pair forces, global and per atom.  Energy: the internal energy of the Tait fluid per fluid particle,
      E_i = m_i int_rho0^rho_i p / rho^2 drho,  rho_i = rhobar_i / eps_i,
          = (m_i / rho0) (r - 1) / r [ B (r - 1) (6 + 5r + 4r^2 + 3r^3 + 2r^4 + r^5) / 6 + pback ],
    r = rho_i / rho0 (closed form of the integral, written without cancellation near r = 1).
@@ -37,6 +39,7 @@
 #include "memory.h"
 #include "modify.h"
 #include "neigh_list.h"
+#include "neigh_request.h"
 #include "neighbor.h"
 #include "update.h"
 #include "demsph_interp.h"
@@ -66,6 +69,8 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   warned_tensile = 0;
   amax = 0.0;
   gforce = nullptr;
+  vbuf = nullptr;
+  listhalf = nullptr;
   nmax_grain = 0;
   comm_stage = COMM_FIELDS;
   DEMSPH::ensure_dtguard(lmp);
@@ -80,6 +85,7 @@ PairSPHPorous::~PairSPHPorous()
 {
   delete[] pvector;
   memory->destroy(gforce);
+  memory->destroy(vbuf);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -109,6 +115,8 @@ void PairSPHPorous::grow_grain()
   nmax_grain = atom->nmax;
   memory->destroy(gforce);
   memory->create(gforce, nmax_grain, 3, "pair:gradp");
+  memory->destroy(vbuf);
+  memory->create(vbuf, nmax_grain, "pair:vbuf");
 }
 
 /* ----------------------------------------------------------------------
@@ -274,7 +282,10 @@ void PairSPHPorous::init_style()
     error->all(FLERR, "Pair sph/porous requires comm_modify vel yes (the viscosity reads the "
                "velocities of ghost particles)");
   check_particle_radii();
-  neighbor->add_request(this, NeighConst::REQ_FULL);
+  // full list (id 0): the density, porosity and gradient sums, the grains, fix sph/drag;
+  // half list (id 1, built from the full one): the antisymmetric SPH pair forces
+  neighbor->add_request(this, NeighConst::REQ_FULL)->set_id(0);
+  neighbor->add_request(this)->set_id(1);
 
   // the grains' geometry (solid volume); needed as soon as a type is a solid
   geom.init(lmp, nsolid > 0);
@@ -320,6 +331,14 @@ void PairSPHPorous::check_particle_radii()
                  "particles are points for the neighbor lists; give them a small diameter, e.g. "
                  "'set type {} diameter 0' (set diameter keeps the mass)",
                  t, role[t] == FLUID ? "fluid" : "boundary", rall[t], h, t);
+}
+
+void PairSPHPorous::init_list(int id, NeighList *ptr)
+{
+  if (id == 0)
+    list = ptr;
+  else if (id == 1)
+    listhalf = ptr;
 }
 
 double PairSPHPorous::init_one(int i, int j)
@@ -372,17 +391,23 @@ void PairSPHPorous::compute(int eflag, int vflag)
     double rsum = w0, solid = 0.0;    // number density sigma_i = sum_j W_ij
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
+    // with wall extrapolate, pass 1b sets the density and pressure of a boundary particle:
+    // only its porosity (the grains in reach) is summed here
+    const int sum_sph = !(ri == BOUNDARY && wall_extrapolate);
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const int rj = role[type[j]];
+      if (rj == SOLID) {
+      } else if (!sum_sph || (rj != FLUID && rj != BOUNDARY))
+        continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cutsq_k) continue;
       const double w = kernel.w(sqrt(rsq));
-      if (rj == FLUID || rj == BOUNDARY)
-        rsum += w;
-      else if (rj == SOLID)
+      if (rj == SOLID)
         solid += volume(j) * w;
+      else
+        rsum += w;
     }
     double e = 1.0 - solid;
     if (e < epsmin) {
@@ -411,11 +436,6 @@ void PairSPHPorous::compute(int eflag, int vflag)
   }
   comm_stage = COMM_FIELDS;
   comm->forward_comm(this);
-
-  // volume of an SPH particle in its pair sums and in every grain interpolation
-  // (demsph_interp.h): V = m / rhobar, so that sum_j V_j W ~ 1 over the fluid and boundary
-  // particles alone (the grains are not part of the fluid's partition of unity)
-  auto vol = [&](int k) { return DEMSPH::interp_volume(rmass[k], rho[k]); };
 
   // pass 1b (wall extrapolate): pressure of the boundary particles (Adami, Hu & Adams 2012):
   //   p_w = [sum_f p_f W_wf + g . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf,
@@ -460,6 +480,15 @@ void PairSPHPorous::compute(int eflag, int vflag)
   // where no grain reads it
   grow_grain();
   double **gf = gforce;
+
+  // volume of an SPH particle in its pair sums and in every grain interpolation
+  // (demsph_interp.h): V = m / rhobar, so that sum_j V_j W ~ 1 over the fluid and boundary
+  // particles alone (the grains are not part of the fluid's partition of unity); once per
+  // atom, owned and ghost (rho is forward-communicated)
+  double *vb = vbuf;
+  const int nall = atom->nlocal + atom->nghost;
+  for (int k = 0; k < nall; k++) vb[k] = DEMSPH::interp_volume(rmass[k], rho[k]);
+  auto vol = [vb](int k) { return vb[k]; };
   double nsingular = 0.0;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -485,90 +514,146 @@ void PairSPHPorous::compute(int eflag, int vflag)
   comm_stage = COMM_GRAIN;
   comm->forward_comm(this);
 
-  // pass 2: forces (full list: each rank computes the force on its own atoms only)
+  // pass 2: forces
   //   pressure, fluid/boundary pairs:  F_i = - sum_j V_i V_j (p_i + p_j) grad_i W_ij
   //   viscosity, fluid/boundary pairs:  F_i = - sum_j m_i m_j Pi_ij grad_i W_ij
   //   grain k - SPH particle j: the grains' share (1 - eps_j) of the mixture pressure force
   //   -V_j G_j of particle j, split by the grain volumes in its kernel:
   //     f_kj = - V_k W_jk V_j G_j on grain k,  + V_k W_jk V_j G_j on particle j
-  const double eta2 = 0.01 * h * h;
-  double vmax2 = 0.0;
+  // Every pair force is antisymmetric, so each pair is evaluated once and applied to both
+  // atoms (to a ghost atom only with newton_pair: the reverse communication of the forces
+  // brings it to its owner).  Boundary-boundary pairs are skipped: walls are moved by fixes,
+  // and their mutual pressure forces would only be internal forces of the wall.
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+
+  // pass 2a (full list, grains): force on grain k, the reaction on its SPH neighbours, and
+  // the pore pressure at the grain (Shepard)
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const int ri = role[type[i]];
-    if (ri == NONE) continue;
+    if (role[type[i]] != SOLID) continue;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
-    if (ri == SOLID) {
-      const double vk = volume(i);
-      double num = 0.0, den = 0.0;
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const int rj = role[type[j]];
-        if (rj != FLUID && rj != BOUNDARY) continue;
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cutsq_k) continue;
-        const double vw = vol(j) * kernel.w(sqrt(rsq));
-        num += vw * pf[j];
-        den += vw;
-        const double c = -vk * vw;
-        const double ex = c * gf[j][0], ey = c * gf[j][1], ez = c * gf[j][2];
-        fx += ex;
-        fy += ey;
-        fz += ez;
-        if (vflag_either) ev_tally_xyz_full(i, 0.0, 0.0, ex, ey, ez, dx, dy, dz);
-      }
-      pf[i] = (den > 0.0) ? num / den : 0.0;    // pore pressure at the grain (Shepard)
-      f[i][0] += fx;
-      f[i][1] += fy;
-      f[i][2] += fz;
-      continue;
-    }
-    if (ri == FLUID) vmax2 = MAX(vmax2, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
-    const double vi = vol(i);
+    const double vk = volume(i);
+    double num = 0.0, den = 0.0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const int rj = role[type[j]];
-      if (rj == NONE) continue;
+      if (rj != FLUID && rj != BOUNDARY) continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k || rsq == 0.0) continue;
-      if (rj == SOLID) {
-        // the part of this particle's pressure force that grain j takes
+      if (rsq >= cutsq_k) continue;
+      const double vw = vol(j) * kernel.w(sqrt(rsq));
+      num += vw * pf[j];
+      den += vw;
+      const double c = -vk * vw;
+      const double ex = c * gf[j][0], ey = c * gf[j][1], ez = c * gf[j][2];
+      fx += ex;
+      fy += ey;
+      fz += ez;
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= ex;
+        f[j][1] -= ey;
+        f[j][2] -= ez;
+      }
+      if (vflag_either) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, ex, ey, ez, dx, dy, dz);
+    }
+    pf[i] = (den > 0.0) ? num / den : 0.0;
+    f[i][0] += fx;
+    f[i][1] += fy;
+    f[i][2] += fz;
+  }
+
+  // pass 2b (newton off only): the reaction of ghost grains on local SPH particles, which
+  // no local grain list holds (only particles with a grain in reach, eps < 1)
+  if (!newton_pair) {
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      const int ri = role[type[i]];
+      if ((ri != FLUID && ri != BOUNDARY) || !(eps[i] < 1.0)) continue;
+      const double vi = vol(i);
+      int *jlist = firstneigh[i];
+      const int jnum = numneigh[i];
+      double fx = 0.0, fy = 0.0, fz = 0.0;
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (j < nlocal || role[type[j]] != SOLID) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k) continue;
         const double c = volume(j) * kernel.w(sqrt(rsq)) * vi;
         const double ex = c * gf[i][0], ey = c * gf[i][1], ez = c * gf[i][2];
         fx += ex;
         fy += ey;
         fz += ez;
-        if (vflag_either) ev_tally_xyz_full(i, 0.0, 0.0, ex, ey, ez, dx, dy, dz);
-        continue;
+        if (vflag_either) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, ex, ey, ez, dx, dy, dz);
       }
+      f[i][0] += fx;
+      f[i][1] += fy;
+      f[i][2] += fz;
+    }
+  }
+
+  // pass 2c (half list): fluid-fluid and fluid-boundary pairs
+  const double eta2 = 0.01 * h * h;
+  const int viscous = (lambda > 0.0 || alpha > 0.0);
+  const int hinum = listhalf->inum;
+  int *hilist = listhalf->ilist;
+  int *hnumneigh = listhalf->numneigh;
+  int **hfirstneigh = listhalf->firstneigh;
+  for (int ii = 0; ii < hinum; ii++) {
+    const int i = hilist[ii];
+    const int ri = role[type[i]];
+    if (ri != FLUID && ri != BOUNDARY) continue;
+    int *jlist = hfirstneigh[i];
+    const int jnum = hnumneigh[i];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double vi = vol(i), pi = pf[i], mi = rmass[i], rhoi = rho[i];
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int rj = role[type[j]];
+      if (rj == FLUID) {
+      } else if (rj != BOUNDARY || ri == BOUNDARY)
+        continue;
+      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cutsq_k || rsq == 0.0) continue;
       double w, fdw;
       kernel.w_and_grad(sqrt(rsq), w, fdw);    // grad_i W_ij = (dx, dy, dz) fdw
-      double s = -vi * vol(j) * (pf[i] + pf[j]) * fdw;
-      if (lambda > 0.0 || alpha > 0.0) {
+      double s = -vi * vol(j) * (pi + pf[j]) * fdw;
+      if (viscous) {
         const double vdx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
             (v[i][2] - v[j][2]) * dz;
         // physical (lambda: all pairs, or approaching ones) + artificial (alpha: approaching)
         const double coef = ((visc_all || vdx < 0.0) ? lambda : 0.0) + (vdx < 0.0 ? alpha : 0.0);
         if (coef > 0.0) {
           const double phi = h * vdx / (rsq + eta2);
-          const double visc = -coef * c0 * phi / (0.5 * (rho[i] + rho[j]));
-          s -= rmass[i] * rmass[j] * visc * fdw;
+          const double visc = -coef * c0 * phi / (0.5 * (rhoi + rho[j]));
+          s -= mi * rmass[j] * visc * fdw;
         }
       }
+      // force on i is s (dx, dy, dz), on j the opposite
       fx += s * dx;
       fy += s * dy;
       fz += s * dz;
-      // force on i is s (dx, dy, dz); j's own list gives the other half of the pair
-      if (vflag_either) ev_tally_full(i, 0.0, 0.0, s, dx, dy, dz);
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= s * dx;
+        f[j][1] -= s * dy;
+        f[j][2] -= s * dz;
+      }
+      if (vflag_either) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, s, dx, dy, dz);
     }
     f[i][0] += fx;
     f[i][1] += fy;
     f[i][2] += fz;
   }
+
+  double vmax2 = 0.0;
+  for (int i = 0; i < nlocal; i++)
+    if (role[type[i]] == FLUID)
+      vmax2 = MAX(vmax2, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
   pvector[0] = nclamp;
   pvector[1] = nfluid;
   pvector[2] = nsingular;

@@ -30,6 +30,7 @@ class PairSPHPorous : public Pair {
   void settings(int, char **) override;
   void coeff(int, char **) override;
   void init_style() override;
+  void init_list(int, class NeighList *) override;
   double init_one(int, int) override;
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
@@ -55,6 +56,8 @@ class PairSPHPorous : public Pair {
   int pback_auto, warned_tensile;
   double amax;                     // largest clump half-length a among the grains
 
+  class NeighList *listhalf;       // half list for the SPH pair forces (list: the full one)
+  double *vbuf;                    // per atom: SPH volume m / rhobar (0 for grains)
   double **gforce;                 // per atom: corrected pressure gradient G of SPH particles
   int nmax_grain;
   enum { COMM_FIELDS = 0, COMM_GRAIN = 1 };
