@@ -265,12 +265,12 @@ def test_newton_off_gives_the_newton_on_forces(tmp_path):
     """The SPH pair forces are evaluated once per pair on a half list and the grain-particle
     forces once on the grains' lists; with newton_pair on, the reactions on ghosts are
     reverse-communicated, with it off each rank adds them itself (pass 2b for ghost grains).
-    Both ways, on 1 and 2 ranks, give the same forces to round-off (grains and fluid, with
+    Both ways, on 1, 2 and 3 ranks, give the same forces to round-off (grains and fluid, with
     viscosity, 10 steps)."""
     src = MOMENTUM.replace("run 200", "run 10")
     run_lmp(src, tmp_path, 1)
     ref = read_dump(tmp_path / "final.dump")
-    for np_, newton in ((1, "off"), (2, "off"), (2, "on")):
+    for np_, newton in ((1, "off"), (2, "off"), (2, "on"), (3, "on"), (3, "off")):
         run_lmp(f"newton {newton}\n" + src, tmp_path, np_)
         out = read_dump(tmp_path / "final.dump")
         for k in ("fx", "fy", "fz"):
