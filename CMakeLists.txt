@@ -68,6 +68,69 @@ else()
   endif()
 endif()
 
+# dump h5 (doc/dump_h5.rst) needs a parallel HDF5 (Debian: libhdf5-openmpi-dev).  Without
+# one the plugin builds without it (the style is then not registered).
+option(DEMSPH_WITH_HDF5 "Build dump h5 (parallel HDF5 snapshots)" ON)
+set(DEMSPH_HDF5_DIR "" CACHE PATH
+  "Parallel HDF5: prefix or list of directories holding hdf5.h and libhdf5.so; empty: find_package(HDF5)")
+set(DEMSPH_HAVE_HDF5 OFF)
+if(DEMSPH_WITH_HDF5)
+  if(DEMSPH_HDF5_DIR)
+    # a prefix, or a list of directories (Debian: /usr/include/hdf5/openmpi and
+    # /usr/lib/x86_64-linux-gnu/hdf5/openmpi)
+    find_path(DEMSPH_HDF5_INCLUDE hdf5.h PATHS ${DEMSPH_HDF5_DIR} PATH_SUFFIXES include
+      NO_DEFAULT_PATH)
+    find_library(DEMSPH_HDF5_LIBRARY hdf5 PATHS ${DEMSPH_HDF5_DIR} PATH_SUFFIXES lib
+      NO_DEFAULT_PATH)
+    set(_h5par FALSE)
+    if(DEMSPH_HDF5_INCLUDE AND EXISTS "${DEMSPH_HDF5_INCLUDE}/H5pubconf.h")
+      file(STRINGS "${DEMSPH_HDF5_INCLUDE}/H5pubconf.h" _h5par REGEX "define H5_HAVE_PARALLEL 1")
+    endif()
+    if(DEMSPH_HDF5_INCLUDE AND DEMSPH_HDF5_LIBRARY AND _h5par)
+      set(DEMSPH_HAVE_HDF5 ON)
+    endif()
+  else()
+    # FindHDF5 probes its C component with the C compiler
+    include(CheckLanguage)
+    check_language(C)
+    if(CMAKE_C_COMPILER)
+      enable_language(C)
+      set(HDF5_PREFER_PARALLEL TRUE)
+      find_package(HDF5 COMPONENTS C)
+    endif()
+    if(HDF5_FOUND AND HDF5_IS_PARALLEL)
+      set(DEMSPH_HDF5_INCLUDE ${HDF5_INCLUDE_DIRS})
+      # the HDF5 library itself (its own dependencies come with it as a shared library)
+      if(HDF5_C_LIBRARY_hdf5)
+        set(DEMSPH_HDF5_LIBRARY ${HDF5_C_LIBRARY_hdf5})
+      else()
+        set(DEMSPH_HDF5_LIBRARY ${HDF5_C_LIBRARIES})
+      endif()
+      set(DEMSPH_HAVE_HDF5 ON)
+    endif()
+  endif()
+endif()
+if(DEMSPH_HAVE_HDF5)
+  message(STATUS "DEMSPH: dump h5 with parallel HDF5 ${DEMSPH_HDF5_LIBRARY}")
+  target_compile_definitions(demsphplugin PRIVATE DEMSPH_HAVE_HDF5)
+  target_include_directories(demsphplugin PRIVATE ${DEMSPH_HDF5_INCLUDE})
+  target_link_libraries(demsphplugin PRIVATE ${DEMSPH_HDF5_LIBRARY})
+  # dump h5 is entered in LAMMPS's dump style map by hand (the 4Feb2025 plugin loader has
+  # no dump styles), so LAMMPS deletes its dumps after it dlclose()d the plugin: keep the
+  # plugin mapped until exit
+  if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+    target_link_options(demsphplugin PRIVATE "LINKER:-z,nodelete")
+  endif()
+else()
+  get_target_property(_srcs demsphplugin SOURCES)
+  list(FILTER _srcs EXCLUDE REGEX "dump_h5\\.cpp$")
+  set_property(TARGET demsphplugin PROPERTY SOURCES ${_srcs})
+  if(DEMSPH_WITH_HDF5)
+    message(WARNING "DEMSPH: no parallel HDF5 found (Debian: apt install libhdf5-openmpi-dev, or "
+      "-D DEMSPH_HDF5_DIR=/prefix): building without dump h5")
+  endif()
+endif()
+
 install(TARGETS demsphplugin LIBRARY DESTINATION lib/lammps/plugins)
 
 # unit tests of the stateless physics headers (no LAMMPS needed); run by tests/test_cpp_units.py

@@ -7,9 +7,13 @@
 
 #include "error.h"
 #include "lammps.h"
+#include "output.h"
 #include "version.h"
 
 #include "compute_triaxial.h"
+#ifdef DEMSPH_HAVE_HDF5
+#include "dump_h5.h"
+#endif
 #include "fix_demsph_dtguard.h"
 #include "fix_membrane.h"
 #include "fix_membrane_boundary.h"
@@ -72,6 +76,12 @@ static Fix *servo_undrained_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixServoUndrained(lmp, argc, argv);
 }
+#ifdef DEMSPH_HAVE_HDF5
+static Dump *dump_h5_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new DumpH5(lmp, argc, argv);
+}
+#endif
 static Command *set_clump_creator(LAMMPS *lmp)
 {
   return new SetClump(lmp);
@@ -170,6 +180,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.info = "DEMSPH clump geometry, orientation and union mass";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &set_clump_creator;
   (*register_plugin)(&plugin, lmp);
+
+#ifdef DEMSPH_HAVE_HDF5
+  // LAMMPS 4Feb2025's plugin loader has no dump styles: enter it in the dump style map
+  (*lmpptr->output->dump_map)["h5"] = &dump_h5_creator;
+#endif
 
   plugin.style = "command";
   plugin.name = "set_sph";
