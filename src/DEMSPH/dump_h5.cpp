@@ -69,8 +69,7 @@ std::string get_format(hid_t file)
   hid_t ftype = H5Aget_type(a);
   if (H5Tget_class(ftype) == H5T_STRING) {
     if (H5Tis_variable_str(ftype) > 0) {
-      hid_t mtype = H5Tcopy(H5T_C_S1);
-      H5Tset_size(mtype, H5T_VARIABLE);
+      hid_t mtype = H5Tcopy(ftype);    // same size and character set
       char *s = nullptr;
       if (H5Aread(a, mtype, &s) >= 0 && s) {
         out = s;
@@ -80,8 +79,7 @@ std::string get_format(hid_t file)
     } else {
       const size_t n = H5Tget_size(ftype);
       std::string s(n, '\0');
-      hid_t mtype = H5Tcopy(H5T_C_S1);
-      H5Tset_size(mtype, n);
+      hid_t mtype = H5Tcopy(ftype);
       if (H5Aread(a, mtype, &s[0]) >= 0) out = s.c_str();
       H5Tclose(mtype);
     }
