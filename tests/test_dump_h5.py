@@ -186,7 +186,7 @@ def test_append_yes_adds_default_truncates(tmp_path):
     ("dump h all h5 10 out.h5 id element", "string keyword element"),
     ("dump h all h5 10 out.h5 id x x", "keyword x is given twice"),
     ("dump h all h5 0 out.h5 id x", "Invalid dump frequency 0"),
-    ("dump h all h5 10 out.h5 id c_nope", "compute ID nope"),
+    ("dump h all h5 10 out.h5 id c_nope", "compute ID: nope"),
     ("dump h all h5 10 out.h5 id x\ndump_modify h sort 2\nrun 0", "always sorts its rows by atom ID"),
     ("dump h all h5 10 out.h5 id x\ndump_modify h sort off\nrun 0", "always sorts its rows by atom ID"),
     ("dump h all h5 10 notdump.h5 id x\ndump_modify h append yes\nrun 0", "is not a dump h5 file"),

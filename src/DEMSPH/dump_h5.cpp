@@ -188,6 +188,15 @@ void DumpH5::openfile()
   MPI_Bcast(&exists, 1, MPI_INT, 0, world);
 
   if (append_flag && exists) {
+    int ishdf5 = 0;
+    if (me == 0) {
+      H5E_BEGIN_TRY { ishdf5 = (H5Fis_hdf5(filename) > 0) ? 1 : 0; }
+      H5E_END_TRY;
+    }
+    MPI_Bcast(&ishdf5, 1, MPI_INT, 0, world);
+    if (!ishdf5)
+      error->all(FLERR, "Dump h5 {}: file {} to append to is not a dump h5 file (not HDF5)", id,
+                 filename);
     hid_t file = (hid_t) open_file(false);
     const std::string fmt = get_format(file);
     if (fmt != FORMAT) {
