@@ -10,6 +10,7 @@
 #include "output.h"
 #include "version.h"
 
+#include "compute_contact_local_clump.h"
 #include "compute_triaxial.h"
 #ifdef DEMSPH_HAVE_HDF5
 #include "dump_h5.h"
@@ -51,6 +52,10 @@ static Fix *membrane_creator(LAMMPS *lmp, int argc, char **argv)
 static Compute *triaxial_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new ComputeTriaxial(lmp, argc, argv);
+}
+static Compute *contact_local_clump_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new ComputeContactLocalClump(lmp, argc, argv);
 }
 static Fix *sph_drag_creator(LAMMPS *lmp, int argc, char **argv)
 {
@@ -149,6 +154,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "triaxial";
   plugin.info = "DEMSPH volume, strains and stresses of a triaxial specimen";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &triaxial_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "compute";
+  plugin.name = "contact/local/clump";
+  plugin.info = "DEMSPH per-contact data of pair granular/clump (fabric, force chains)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &contact_local_clump_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "fix";

@@ -139,7 +139,8 @@ DEMSPH_ALWAYS_INLINE int PairGranularClump::contact_pair(int i, int j, const dou
                                                          const double *sj, double *hist,
                                                          int hist_update, int want_energy,
                                                          double *fi, double *ti, double *tj,
-                                                         double &energy)
+                                                         double &energy,
+                                                         std::vector<SubContact> *record)
 {
   double **x = atom->x;
   double **v = atom->v;
@@ -195,6 +196,22 @@ DEMSPH_ALWAYS_INLINE int PairGranularClump::contact_pair(int i, int j, const dou
       DEMSPH::linear_contact(n, delta, vrel, meff, dt, c, h, hist_update, want_energy, res);
 
       const double *F = res.f;
+      if (record) {    // local_contacts() only (compute() passes none)
+        SubContact sc;
+        sc.i = i;
+        sc.j = j;
+        double ft2 = 0.0;
+        for (int k = 0; k < 3; k++) {
+          sc.point[k] = cpt[k];
+          sc.normal[k] = n[k];
+          sc.ft[k] = F[k] - res.fn * n[k];
+          ft2 += sc.ft[k] * sc.ft[k];
+        }
+        sc.delta = delta;
+        sc.fn = res.fn;
+        sc.slip = (sqrt(ft2) >= (1.0 - 1.0e-9) * c.mu * fabs(res.fn)) ? 1 : 0;
+        record->push_back(sc);
+      }
       fi[0] += F[0];
       fi[1] += F[1];
       fi[2] += F[2];
@@ -323,6 +340,46 @@ void PairGranularClump::compute(int eflag, int vflag)
   for (auto &t : tallies.list) t.stamp = update->ntimestep;
   pvector[0] = nsub_total;
   pvector[1] = npair_total;
+}
+
+/* ----------------------------------------------------------------------
+   the touching sub-contacts of the current neighbor list, evaluated as single() does (the
+   springs as stored, not advanced); with newton off a pair with a ghost is kept on the
+   rank of the lower ID only
+------------------------------------------------------------------------- */
+
+void PairGranularClump::local_contacts(std::vector<SubContact> &out, int groupbit)
+{
+  out.clear();
+  if (!list || !fix_history) return;
+  const DEMSPH::ClumpView cv = geom.view(atom);
+  clump = cv.cl;
+  double **x = atom->x;
+  double *radius = atom->radius;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  double si[8], sj[8], fi[3], ti[3], tj[3], energy;
+  double hist[HISTSIZE];
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    const int *jlist = list->firstneigh[i];
+    const double *allhistory = fix_history->firstvalue[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & groupbit)) continue;
+      if (!newton_pair && j >= nlocal && tag[i] > tag[j]) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double radsum = radius[i] + radius[j];
+      if (dx * dx + dy * dy + dz * dz >= radsum * radsum) continue;
+      memcpy(hist, &allhistory[HISTSIZE * jj], sizeof(hist));
+      sphere_data(cv, i, si);
+      sphere_data(cv, j, sj);
+      contact_pair(i, j, si, sj, hist, 0, 1, fi, ti, tj, energy, &out);
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------

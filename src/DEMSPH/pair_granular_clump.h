@@ -19,6 +19,8 @@ PairStyle(granular/clump,PairGranularClump);
 #include "demsph_tally.h"
 #include "pair.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairGranularClump : public Pair {
@@ -49,6 +51,21 @@ class PairGranularClump : public Pair {
   // per-atom clump data: axis (3) and half centre distance a; nullptr if unavailable
   double **clump;
 
+  // one touching sphere-sphere sub-contact as the pair evaluates it (compute
+  // contact/local/clump); n points from body j to body i, fn n + ft is the force on i
+  struct SubContact {
+    int i, j;              // local index of i, local or ghost index of j
+    double point[3];       // contact point (middle of the overlap)
+    double normal[3];      // unit normal from j's sphere to i's sphere
+    double delta;          // overlap
+    double fn;             // normal force (positive: repulsive)
+    double ft[3];          // tangential force on i
+    int slip;              // 1: |ft| at the Coulomb limit mu |fn| (to 1e-9 relative)
+  };
+  // read-only: every touching sub-contact of the current neighbor list with both bodies in
+  // groupbit, each once over all ranks; history and forces are not modified
+  void local_contacts(std::vector<SubContact> &out, int groupbit);
+
  protected:
   double dt;
   int freeze_group_bit;
@@ -73,7 +90,7 @@ class PairGranularClump : public Pair {
   void sphere_data(const DEMSPH::ClumpView &cv, int i, double *s) const;
   int contact_pair(int i, int j, const double *si, const double *sj, double *hist,
                    int hist_update, int want_energy, double *fi, double *ti, double *tj,
-                   double &energy);
+                   double &energy, std::vector<SubContact> *record = nullptr);
 };
 
 }    // namespace LAMMPS_NS
