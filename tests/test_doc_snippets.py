@@ -256,7 +256,10 @@ def check_syntax(L, text):
             problems.append(f"pair style {w[1]} is not registered")
         elif cmd == "fix" and (len(w) < 4 or not L.has_style("fix", w[3])):
             problems.append(f"fix style in '{' '.join(w)}' is not registered")
-        elif cmd not in ("pair_style", "pair_coeff", "fix", "fix_modify", "compute") \
+        elif cmd == "dump" and (len(w) < 4 or not L.has_style("dump", w[3])):
+            problems.append(f"dump style in '{' '.join(w)}' is not registered")
+        elif cmd not in ("pair_style", "pair_coeff", "fix", "fix_modify", "compute", "dump",
+                         "dump_modify") \
                 and not L.has_style("command", cmd):
             problems.append(f"'{cmd}' is not a LAMMPS command")
     return problems
