@@ -32,6 +32,13 @@ def _load_env():
 
 _load_env()
 
+# h5py before any LAMMPS instance: liblammps (loaded RTLD_GLOBAL) links Debian's HDF5 1.10,
+# whose symbols would otherwise shadow those of h5py's own HDF5 when h5py is imported later
+try:
+    import h5py  # noqa: F401,E402
+except ImportError:
+    pass
+
 from lammps import lammps  # noqa: E402  (after the environment is set)
 
 

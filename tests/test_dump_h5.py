@@ -120,6 +120,18 @@ def test_wildcards_and_group_subset(tmp_path):
             np.testing.assert_array_equal(g[c][:], v)
 
 
+def test_empty_group_and_single_atom(tmp_path):
+    """A snapshot of no atoms has zero-length datasets; one atom is written by its rank."""
+    inp = (SCENE + "group none empty\ngroup one id 7\n"
+           "dump e none h5 50 empty.h5 id x c_ke\ndump o one h5 50 one.h5 id x\nrun 50\n")
+    run_lmp(inp, tmp_path, nprocs=2)
+    with h5py.File(tmp_path / "empty.h5", "r") as f:
+        g = f["snapshots/000000000050"]
+        assert g.attrs["natoms"] == 0 and g["x"].shape == (0,) and g["id"].dtype == np.int64
+    with h5py.File(tmp_path / "one.h5", "r") as f:
+        assert list(f["snapshots/000000000050/id"][:]) == [7]
+
+
 def test_killed_run_leaves_finished_snapshots_readable(tmp_path):
     """SIGKILL a 2-rank run mid-series: every snapshot the run finished opens and is
     complete (equal to the text dump of the same step)."""
