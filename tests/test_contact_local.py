@@ -254,3 +254,18 @@ compute cc all contact/local/clump
             L.command("compute c2 all contact/local/clump extra")
     finally:
         L.close()
+
+
+def test_compute_does_not_change_the_run(tmp_path):
+    """Invoking the compute every step (dump local) leaves the trajectory bitwise equal."""
+    base = PACK.format(newton="on").replace("pair_coeff * * file khalili2024.demsph grain",
+                                            "pair_coeff 1 1 kn 5e6 kt 5e6 mu 0.5 dampn 0.1 dampt 0.1")
+    with_c = base.replace("dump d all local 25", "dump d all local 1")
+    without = "\n".join(l for l in base.splitlines()
+                        if not l.startswith(("dump d ", "dump_modify d ")))
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    run_lmp(with_c, tmp_path / "a", nprocs=2)
+    run_lmp(without, tmp_path / "b", nprocs=2)
+    assert (tmp_path / "a" / "atoms.dump").read_text() == (tmp_path / "b" / "atoms.dump").read_text()
+    assert len(read_local(tmp_path / "a" / "contacts.dump")) == 101
