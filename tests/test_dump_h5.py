@@ -186,6 +186,15 @@ def test_append_yes_adds_default_truncates(tmp_path):
         assert sorted(f["snapshots"]) == ["000000001000", "000000001050", "000000002000",
                                           "000000002050"]
         assert f.attrs["format"] == "demsph-h5 1"
+        x2050 = f["snapshots/000000002050/x"][:]
+    # a step the file holds already (e.g. after a restart) is replaced, with a warning
+    log = run_lmp(SCENE + "reset_timestep 2050\ndisplace_atoms all move 1e-3 0 0\n"
+                  "dump h all h5 50 out.h5 id x\ndump_modify h append yes\nrun 0\n", tmp_path)
+    assert "replacing snapshot snapshots/000000002050" in log
+    with h5py.File(tmp_path / "out.h5", "r") as f:
+        assert len(f["snapshots"]) == 4
+        x = f["snapshots/000000002050/x"][:]
+        assert len(x) == len(x2050) and not np.array_equal(x, x2050)
     # two runs in one input continue the same file (like dump custom)
     run_lmp(SCENE + "dump h all h5 50 two.h5 id x\nrun 50\nrun 50\n", tmp_path)
     with h5py.File(tmp_path / "two.h5", "r") as f:
