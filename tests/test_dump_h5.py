@@ -222,3 +222,56 @@ def test_bad_input_gives_clear_error(tmp_path, cmd, msg):
             L.commands_string(cmd)
     finally:
         L.close()
+
+
+SPH = """
+units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+boundary p p p
+fix cl all property/atom d2_clump 4 ghost yes
+region box block 0 0.028 0 0.028 0 0.028
+create_box 2 box
+lattice sc 3.5e-3 origin 0.5 0.5 0.5
+create_atoms 1 box
+set type 1 diameter 1e-3
+set type 1 mass 4.2875e-5
+create_atoms 2 single 0.007 0.007 0.012 units box
+create_atoms 2 single 0.021 0.007 0.012 units box
+create_atoms 2 single 0.007 0.021 0.019 units box
+create_atoms 2 single 0.021 0.021 0.019 units box
+group fluid type 1
+group grains type 2
+set_clump grains diameter 4.5e-3 overlap 0.8 axis random 5 material khalili2024.demsph grain
+velocity fluid create 1e20 77 dist gaussian
+timestep 1e-6
+pair_style hybrid/overlay granular/clump sph/porous h 6.97e-3 rho0 1000 c0 20 mu 8.9e-4
+pair_coeff * * granular/clump file khalili2024.demsph NULL grain
+pair_coeff * * sph/porous fluid solid
+fix nf fluid nve
+fix ng grains nve/clump
+"""
+
+
+def test_sph_fields_round_trip_on_two_ranks(tmp_path):
+    """The pore fluid's fields (position, velocity, pressure, porosity, density) and the
+    grains' (position, axis, velocity, spin, force) equal dump custom's."""
+    fl = "id x y z vx vy vz d_demsph_pf d_demsph_eps d_demsph_rhobar"
+    gr = "id x y z d_clump[1] d_clump[2] d_clump[3] vx vy vz omegax omegay omegaz fx fy fz"
+    inp = (SPH + f"dump hf fluid h5 5 fluid.h5 {fl}\ndump cf fluid custom 5 fluid.txt {fl}\n"
+           "dump_modify cf sort id format float %.17g\n"
+           f"dump hg grains h5 5 grains.h5 {gr}\ndump cg grains custom 5 grains.txt {gr}\n"
+           "dump_modify cg sort id format float %.17g\nrun 10\n")
+    run_lmp(inp, tmp_path, nprocs=2)
+    for name in ("fluid", "grains"):
+        text = read_text_dump(tmp_path / f"{name}.txt")
+        assert sorted(text) == [0, 5, 10]
+        with h5py.File(tmp_path / f"{name}.h5", "r") as f:
+            for step, cols in text.items():
+                g = f[f"snapshots/{step:012d}"]
+                assert g.attrs["natoms"] == (512 if name == "fluid" else 4)
+                for c, v in cols.items():
+                    np.testing.assert_array_equal(g[c][:], v, err_msg=f"{name} {step} {c}")
+        if name == "fluid":
+            assert np.ptp(text[10]["d_demsph_pf"]) > 0 and np.all(text[10]["d_demsph_eps"] <= 1)
