@@ -5,6 +5,13 @@ demsph.clumps
     and a LAMMPS data-file writer (``Atoms # sphere`` plus a ``Clumps`` section for
     ``fix property/atom d2_clump 4``).  Command line: ``python -m demsph.clumps --help``.
 
+demsph.fabric
+    Fabric tensor and anisotropy of the contact normals of compute contact/local/clump,
+    reader of its dump local files, anisotropy against eps_a (``python -m demsph.fabric``).
+
+demsph.ovito
+    Clumps as their two spheres in a dump file for OVITO (``python -m demsph.ovito IN OUT``).
+
 The names below are imported lazily, so that ``python -m demsph.clumps`` does not import
 the module twice.
 """
