@@ -188,6 +188,40 @@ def test_lammps_dump_custom_linear_field_interpolated_exactly(tmp_path):
     assert np.max(np.abs(v - exact)) < 1e-8
 
 
+def test_lammps_dump_h5_and_text_give_the_same_field(tmp_path):
+    """The same atoms through dump h5 (demsph-h5 layout) and dump custom text: the readers
+    give identical columns, and the interpolated linear field is exact."""
+    L = new_lammps()
+    try:
+        assert L.has_style("dump", "h5"), "dump h5 not built (parallel HDF5 missing?)"
+        L.commands_string(f"""
+            units si
+            atom_style atomic
+            region b block 0 0.02 0 0.02 0 0.02
+            create_box 1 b
+            lattice sc 0.002
+            create_atoms 1 region b
+            mass 1 1.0
+            displace_atoms all random 0.0005 0.0005 0.0005 4417 units box
+            variable p atom -3000+1e5*x+2e5*y-5e4*z
+            dump h all h5 1 {tmp_path / 'f.h5'} id type x y z v_p
+            dump t all custom 1 {tmp_path / 'f.dump'} id type x y z v_p
+            dump_modify t sort id format float %.17g
+            run 1
+        """)
+    finally:
+        L.close()
+    a, b = fields.read_snapshots(tmp_path / "f.h5"), fields.read_snapshots(tmp_path / "f.dump")
+    assert [s.step for s in a] == [s.step for s in b] == [0, 1]
+    for sa, sb in zip(a, b):
+        for k in ("id", "type", "x", "y", "z", "v_p"):
+            assert np.array_equal(sa[k], sb[k]), k
+    X = a[1].positions
+    pts = np.random.default_rng(12).uniform(0.006, 0.014, (300, 3))
+    v = fields.interpolate(pts, X, a[1]["v_p"], 2.6e-3)
+    assert np.max(np.abs(v - (-3000 + 1e5 * pts[:, 0] + 2e5 * pts[:, 1] - 5e4 * pts[:, 2]))) < 1e-8
+
+
 # ------------------------------------------------------------------------------ phases
 
 def synthetic_history(e_stable, e_unstable, tau=0.1, n=101, emax=0.1, seed=0):
