@@ -417,6 +417,7 @@ SHORT = """
 name = "short"
 dir = "run"
 progress_steps = 300
+heartbeat = 1.0
 [vars]
 prep = "grain_dense"
 ngrow = 2
@@ -481,3 +482,18 @@ def test_driver_lammps_error_is_reported(tmp_path):
     assert r.returncode != 0
     lines = [l for l in r.stdout.splitlines() if "LAMMPS stopped in stages 1-2" in l]
     assert len(lines) == 1 and "ERROR" in lines[0], r.stdout + r.stderr
+
+
+def test_stage_progress_from_the_log(tmp_path):
+    """The heartbeat of stages 1-2: the last thermo step of a LAMMPS log, and the stages'
+    total steps from the input's defaults and [vars]."""
+    w = triaxial.LogWatcher(ROOT / "examples" / "triaxial_undrained" / "log.dense", None, print)
+    assert w._step() == 70000 + 47424            # the end of the shearing run of that log
+    log = tmp_path / "log.x"
+    log.write_text("LAMMPS (4 Feb 2025)\n   Step          Time     v_H\n         0   0   0.05\n"
+                   "      2000   0.004   0.049\n")
+    assert triaxial.LogWatcher(log, None, print)._step() == 2000
+    c = triaxial.load_config(_cfg(tmp_path, "[vars]\nngrow = 4\nncons = 1000\n"))
+    assert triaxial.preparation_steps(c) == 4 * 3000 + 1000 + 10000
+    c = triaxial.load_config(ROOT / "examples" / "triaxial_undrained" / "saturated_coarse.toml")
+    assert triaxial.preparation_steps(c) == 10 * 3000 + 30000 + 10000 + 3000

@@ -11,7 +11,10 @@ saturated undrained test) with the -var values of tools/run-example.sh: radius e
 consolidation (and for the saturated test the fluid settling) as the input has them, the
 input stopping before its shearing run (``-var noshear yes``); the driver then runs the
 shearing in chunks of ``progress_steps`` steps and prints after each on rank 0 the axial
-strain, q, u (undrained), the steps per second and the estimated time to finish.  At the
+strain, q, u (undrained), the steps per second and the estimated time to finish.  While
+stages 1-2 run (one lmp.file() call), a thread on rank 0 reports every ``heartbeat``
+seconds the last thermo step of the LAMMPS log against the stages' total steps (as
+recent as LAMMPS has flushed its log).  At the
 end it writes RUN_DIR/run.json (config, timings, final state) and, with ``plots = true``,
 the plots of demsph.plots into RUN_DIR/plots.  A LAMMPS error during the shearing (e.g.
 lost atoms) ends the shearing: run.json gets its message ("error"), the plots are made
@@ -20,7 +23,8 @@ of the output written so far, and the exit status is 1.
 Config (TOML; the keys, their defaults and meaning are in CONFIG_KEYS below and in
 doc/howto_triaxial_workflow.rst):
 
-    [run]      name, test (undrained|drained), fluid (dry|saturated), dir, progress_steps, plots
+    [run]      name, test (undrained|drained), fluid (dry|saturated), dir, progress_steps, plots,
+               heartbeat, input
     [specimen] n, radius, porosity, seed, scale, diameter, overlap, dm, spacing
     [vars]     any index variable of the input (prep, P, eamax, vshear, nprint, kskel, ...)
     [field]    saturated only: dump_every, dump_format (text|h5), columns, strains
@@ -63,6 +67,8 @@ CONFIG_KEYS = {
                 "run directory, relative to the config file (NAME is replaced by the name)"),
         "progress_steps": (int, 2000, lambda v: v >= 1, "steps per shearing chunk (one progress line each)"),
         "plots": (bool, True, None, "write the plots of demsph.plots into DIR/plots at the end"),
+        "heartbeat": (_num, 15.0, lambda v: v >= 0,
+                      "seconds between the progress lines of stages 1-2, from the LAMMPS log (0: none)"),
         "input": (str, "", None, "another LAMMPS input instead of the example's (same variables)"),
     },
     "specimen": {
@@ -211,6 +217,80 @@ def _fmt_time(s):
     return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
 
 
+def preparation_steps(cfg):
+    """Steps of stages 1-2 (and the fluid settling) from the input's defaults and [vars]."""
+    d = input_variables(cfg["run"]["input_path"])
+    d.update({k: str(v) for k, v in cfg["vars"].items()})
+    try:
+        n = int(float(d["ngrow"])) * int(float(d["nrelax"])) + int(float(d["ncons"])) + int(float(d["nfric"]))
+        if cfg["run"]["fluid"] == "saturated":
+            n += int(float(d.get("nsat", 0)))
+        return n
+    except (KeyError, ValueError):
+        return None
+
+
+_THERMO_ROW = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]+(\s|$)")
+
+
+class LogWatcher:
+    """Rank 0, while stages 1-2 run inside lmp.file(): every `every` seconds, the last
+    thermo step in the LAMMPS log (written as LAMMPS flushes it) as a progress line."""
+
+    def __init__(self, path, total, say, every=15.0):
+        import threading
+        self.path, self.total, self.say, self.every = Path(path), total, say, every
+        self.stop = threading.Event()
+        self.t0 = time.time()
+        self.last = -1
+        self.thread = threading.Thread(target=self._loop, daemon=True)
+
+    def _step(self):
+        try:
+            with open(self.path, "rb") as f:
+                f.seek(0, 2)
+                size = f.tell()
+                f.seek(max(0, size - 20000))
+                lines = f.read().decode(errors="replace").splitlines()
+        except OSError:
+            return None
+        inthermo = False
+        step = None
+        for line in lines:
+            if line.lstrip().startswith("Step "):
+                inthermo = True
+                continue
+            if line.startswith("Loop time"):
+                inthermo = False
+            m = _THERMO_ROW.match(line) if inthermo else None
+            if m:
+                step = int(m.group(1))
+        return step
+
+    def _loop(self):
+        while not self.stop.wait(self.every):
+            step = self._step()
+            if step is None or step == self.last:
+                continue
+            self.last = step
+            el = time.time() - self.t0
+            if self.total and step > 0:
+                eta = (self.total - step) * el / step
+                self.say(f"[demsph.triaxial] stages 1-2: step {step}/{self.total}  "
+                         f"{step / el:6.0f} steps/s  ETA {_fmt_time(max(eta, 0.0))}  (from the log)")
+            else:
+                self.say(f"[demsph.triaxial] stages 1-2: step {step}, {el:.0f} s")
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.stop.set()
+        self.thread.join()
+        return False
+
+
 def run(cfg, out=sys.stdout):
     from mpi4py import MPI
     from lammps import lammps
@@ -266,8 +346,11 @@ def run(cfg, out=sys.stdout):
         say("[demsph.triaxial] stages 1-2: radius expansion and consolidation"
             + (" and fluid settling" if r["fluid"] == "saturated" else "")
             + f" (LAMMPS log: log.{name}) ...")
+        watch = (LogWatcher(rd / f"log.{name}", preparation_steps(cfg), say, r["heartbeat"])
+                 if me == 0 and r["heartbeat"] > 0 else contextlib.nullcontext())
         try:
-            lmp.file(r["input_path"])
+            with watch:
+                lmp.file(r["input_path"])
         except Exception as e:         # noqa: BLE001
             msg = str(e).strip().splitlines()[0]
             say(f"[demsph.triaxial] LAMMPS stopped in stages 1-2: {msg} (log.{name})")
