@@ -446,7 +446,7 @@ def test_driver_short_run_on_two_ranks(tmp_path):
     nshear = info["steps_shearing"]
     s0 = info["steps_preparation"]
     assert s0 == 2 * 300 + 1500 + 600
-    prog = [l for l in r.stdout.splitlines() if "steps/s  ETA" in l]
+    prog = [l for l in r.stdout.splitlines() if "steps/s  ETA" in l and "stages 1-2" not in l]
     assert len(prog) == math.ceil(nshear / 300)          # one line per chunk, rank 0 only
     assert f"{nshear}/{nshear} steps" in prog[-1] and "q " in prog[-1] and "u " in prog[-1]
     c = plots.read_print_file(rd / "short.txt")
