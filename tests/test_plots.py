@@ -429,11 +429,16 @@ nprint = 50
 """
 
 
-def test_driver_short_run_on_two_ranks(tmp_path):
+@pytest.mark.parametrize("test", ["undrained", "drained"])
+def test_driver_short_run_on_two_ranks(tmp_path, test):
     """A very short config on 2 ranks: the output file has every nprint step once from
     the start of the shearing to eamax; its first chunk is bit-identical to the input run
     by lmp with the same -var values (those of tools/run-example.sh, cmdline.txt)."""
-    cfg = _cfg(tmp_path, SHORT)
+    text = SHORT
+    if test == "drained":     # its fix print writes every nthermo steps
+        text = SHORT.replace('[vars]', '[vars]\nnthermo = 50').replace('nprint = 50\n', '')
+        text = text.replace('name = "short"', 'name = "short"\ntest = "drained"')
+    cfg = _cfg(tmp_path, text)
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "python") + os.pathsep + env.get("PYTHONPATH", "")
     mpi = ["mpirun", "-np", "2", "-x", "LAMMPS_PLUGIN_PATH", "-x", "LAMMPS_POTENTIALS",
@@ -448,7 +453,8 @@ def test_driver_short_run_on_two_ranks(tmp_path):
     assert s0 == 2 * 300 + 1500 + 600
     prog = [l for l in r.stdout.splitlines() if "steps/s  ETA" in l and "stages 1-2" not in l]
     assert len(prog) == math.ceil(nshear / 300)          # one line per chunk, rank 0 only
-    assert f"{nshear}/{nshear} steps" in prog[-1] and "q " in prog[-1] and "u " in prog[-1]
+    assert f"{nshear}/{nshear} steps" in prog[-1] and "q " in prog[-1]
+    assert (" u " in prog[-1]) == (test == "undrained") and ("eps_v" in prog[-1]) == (test == "drained")
     c = plots.read_print_file(rd / "short.txt")
     assert np.array_equal(c["step"], np.arange(s0, s0 + nshear + 1, 50)[:len(c["step"])])
     assert c["step"][-1] >= s0 + nshear - 50
