@@ -285,3 +285,57 @@ def test_boundary_bad_input(tmp_path, edit, msg):
         run_lmp(edit(body) + "run 0\n", tmp_path, 2)
     text = str(exc.value)
     assert "ERROR" in text and msg in text, text[-1500:]
+
+
+KICK = r"""
+variable vx atom {v}*x/sqrt(x*x+y*y+1e-12)
+variable vy atom {v}*y/sqrt(x*x+y*y+1e-12)
+velocity fluid set v_vx v_vy -{v}
+fix if fluid nve
+thermo_modify lost ignore
+thermo 100
+run 300
+write_dump all custom out.dump id type x y z vx vy vz modify sort id format float %.17g
+print "REFLECTED {{ref}}"
+"""
+
+
+@pytest.mark.parametrize("contain", [False, True])
+def test_contain_keeps_a_kicked_fluid_inside(tmp_path, contain):
+    """Every fluid particle (dx = 3 mm, h = 3.9 mm, c0 = 10 m/s, pback 2000, wall
+    extrapolate, 2 boundary layers) kicked outward and down at 8 m/s (Mach 0.8), the membrane
+    at rest, 300 steps of 2e-5 s (48 mm of travel).  The boundary particles alone do not stop
+    it (at 3 m/s they do): fluid leaves the membrane's node surface (r > R_in + d_m/2) or the
+    box (measured: 111 beyond, 83 lost of the 832).  With ``contain fluid`` none does: every
+    fluid particle stays within the node surface and between the platens, none is lost, and
+    the fix's scalar counts the reflections (measured 757)."""
+    body, (nf, nb) = scene(tmp_path, vtop=0)
+    if contain:
+        body = body.replace("membrane/boundary membrane mb walls bot top",
+                            "membrane/boundary membrane mb walls bot top contain fluid")
+    ref = "$(f_mw)" if contain else "0"
+    log = run_lmp(body + KICK.format(v=8.0).replace("{ref}", ref), tmp_path, 2)
+    d = read_dump(tmp_path / "out.dump")
+    fl = d["type"] == 3
+    r = np.hypot(d["x"][fl], d["y"][fl])
+    rnode = R_IN + 0.5 * DM
+    beyond = int((r > rnode).sum() + ((d["z"][fl] < 0) | (d["z"][fl] > 0.048)).sum())
+    lost = nf - int(fl.sum())
+    nref = float(log.split("REFLECTED ")[-1].split()[0])
+    print("fluid", nf, "beyond the node surface or the platens", beyond, "lost", lost, "reflected", nref)
+    if contain:
+        assert lost == 0 and beyond == 0
+        assert r.max() <= rnode * (1 + 1e-9)
+        assert nref >= 0.25 * nf
+    else:
+        assert beyond + lost > 0.05 * nf
+
+
+def test_contain_bad_input(tmp_path):
+    body, _ = scene(tmp_path)
+    for grp, msg in (("nosuch", "group nosuch does not exist"), ("bnd", "not a fluid type")):
+        text = body.replace("membrane/boundary membrane mb walls bot top",
+                            f"membrane/boundary membrane mb walls bot top contain {grp}")
+        with pytest.raises(RuntimeError) as exc:
+            run_lmp(text + "run 0\n", tmp_path, 1)
+        assert "ERROR" in str(exc.value) and msg in str(exc.value), str(exc.value)[-1500:]

@@ -16,6 +16,15 @@
    (fix wall/clump, their position and rate), or without "walls" the membrane's end planes
    at rest.  The anchors migrate with the atoms and are kept in restart files.  This fix
    only reads the membrane's and the walls' shared state (extract); neither calls it back.
+
+   contain FLUID (optional): a no-penetration backstop for the pore fluid.  Boundary
+   particles repel fluid only through the SPH pressure sums, which do not forbid
+   penetration: a fluid particle that gets in between them feels them on all sides and can
+   drift through (measured: the saturated example lost fluid particles at 4 % strain).
+   After every integration step, an atom of group FLUID beyond the membrane's node surface
+   (radius R(z) = sqrt(A_row / pi) about the row centroid, interpolated between the rows of
+   the step's shared state) or beyond an end plane is reflected back (mirror position,
+   normal velocity reversed relative to the plane), and counted: the fix's scalar.
 ------------------------------------------------------------------------- */
 
 #include "fix_membrane_boundary.h"
@@ -47,6 +56,10 @@ FixMembraneBoundary::FixMembraneBoundary(LAMMPS *lmp, int narg, char **arg) :
   wall_state[0] = wall_state[1] = nullptr;
   wall_index[0] = wall_index[1] = -1;
   periodic = 0;
+  contain_group = -1;
+  contain_bit = 0;
+  ncontained = 0.0;
+  warned_contain = 0;
   int iarg = 3;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "membrane") == 0) {
@@ -58,6 +71,13 @@ FixMembraneBoundary::FixMembraneBoundary(LAMMPS *lmp, int narg, char **arg) :
       wall_id[0] = arg[iarg + 1];
       wall_id[1] = arg[iarg + 2];
       iarg += 3;
+    } else if (strcmp(arg[iarg], "contain") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix membrane/boundary contain", error);
+      contain_group = group->find(arg[iarg + 1]);
+      if (contain_group < 0)
+        error->all(FLERR, "Fix membrane/boundary contain: group {} does not exist", arg[iarg + 1]);
+      contain_bit = group->bitmask[contain_group];
+      iarg += 2;
     } else
       error->all(FLERR, "Unknown fix membrane/boundary keyword {}", arg[iarg]);
   }
@@ -72,6 +92,11 @@ FixMembraneBoundary::FixMembraneBoundary(LAMMPS *lmp, int narg, char **arg) :
   size_peratom_cols = 4;
   peratom_freq = 1;
   maxexchange = 4;
+  if (contain_group >= 0) {
+    scalar_flag = 1;    // f_ID: fluid atoms reflected so far
+    global_freq = 1;
+    extscalar = 0;
+  }
   FixMembraneBoundary::grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -87,7 +112,9 @@ FixMembraneBoundary::~FixMembraneBoundary()
 
 int FixMembraneBoundary::setmask()
 {
-  return PRE_FORCE;
+  int mask = PRE_FORCE;
+  if (contain_group >= 0) mask |= POST_INTEGRATE;
+  return mask;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -145,6 +172,23 @@ void FixMembraneBoundary::init()
   if (all[2])
     error->all(FLERR, "Fix membrane/boundary {}: {} atoms of group {} are membrane nodes", id, all[2],
                group->names[igroup]);
+  if (contain_group >= 0) {
+    // the contained group: fluid particles of the pair, none of them boundary or membrane
+    int bad[2] = {0, 0}, badall[2];
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(atom->mask[i] & contain_bit)) continue;
+      if (role[atom->type[i]] != PairSPHPorous::FLUID) bad[0] = MAX(bad[0], atom->type[i]);
+      if ((atom->mask[i] & groupbit) || (atom->mask[i] & mem->groupbit)) bad[1]++;
+    }
+    MPI_Allreduce(bad, badall, 1, MPI_INT, MPI_MAX, world);
+    MPI_Allreduce(bad + 1, badall + 1, 1, MPI_INT, MPI_SUM, world);
+    if (badall[0])
+      error->all(FLERR, "Fix membrane/boundary {} contain {}: atom type {} is not a fluid type of "
+                 "pair sph/porous", id, group->names[contain_group], badall[0]);
+    if (badall[1])
+      error->all(FLERR, "Fix membrane/boundary {} contain {}: {} atoms of the group are boundary "
+                 "particles or membrane nodes", id, group->names[contain_group], badall[1]);
+  }
   if (all[0] == 0 && comm->me == 0)
     error->warning(FLERR, "Fix membrane/boundary group {} is empty", group->names[igroup]);
   // the fix moves them: no integrator may move them too
@@ -324,6 +368,77 @@ void FixMembraneBoundary::place()
     }
   }
   comm->forward_comm(this);
+}
+
+/* ----------------------------------------------------------------------
+   contain: reflect fluid atoms that crossed the membrane's node surface or an end plane
+   (positions of this step, membrane state of the last force computation)
+------------------------------------------------------------------------- */
+
+void FixMembraneBoundary::post_integrate()
+{
+  const int nrow = mem->nrow;
+  if (mem->stamp < 0 || nrow < 2 || (int) mem->arow.size() != nrow) return;
+  double **x = atom->x;
+  double **v = atom->v;
+  int *mask = atom->mask;
+  double zp[2], vp[2];
+  plane(0, zp[0], vp[0]);
+  plane(1, zp[1], vp[1]);
+  const double *zr = mem->zrow.data();
+  const double pi = 3.14159265358979323846;
+  int n = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & contain_bit)) continue;
+    // end planes: mirror about the plane, normal velocity reversed relative to it
+    if (x[i][2] < zp[0]) {
+      x[i][2] = 2.0 * zp[0] - x[i][2];
+      v[i][2] = 2.0 * vp[0] - v[i][2];
+      n++;
+    } else if (x[i][2] > zp[1]) {
+      x[i][2] = 2.0 * zp[1] - x[i][2];
+      v[i][2] = 2.0 * vp[1] - v[i][2];
+      n++;
+    }
+    // the rows about this height (rows are ordered in z, row 0 at the bottom)
+    const double z = x[i][2];
+    int r = 0;
+    while (r < nrow - 2 && zr[r + 1] < z) r++;
+    double s = (zr[r + 1] != zr[r]) ? (z - zr[r]) / (zr[r + 1] - zr[r]) : 0.0;
+    s = MAX(0.0, MIN(1.0, s));
+    const double R = (1.0 - s) * sqrt(MAX(mem->arow[r], 0.0) / pi) +
+        s * sqrt(MAX(mem->arow[r + 1], 0.0) / pi);
+    const double xc = (1.0 - s) * mem->xrow[r] + s * mem->xrow[r + 1];
+    const double yc = (1.0 - s) * mem->yrow[r] + s * mem->yrow[r + 1];
+    const double dx = x[i][0] - xc, dy = x[i][1] - yc;
+    const double rad = sqrt(dx * dx + dy * dy);
+    if (!(R > 0.0) || rad <= R) continue;
+    const double ex = dx / rad, ey = dy / rad;
+    const double rn = MAX(2.0 * R - rad, 0.0);
+    x[i][0] = xc + rn * ex;
+    x[i][1] = yc + rn * ey;
+    const double vr = v[i][0] * ex + v[i][1] * ey;
+    if (vr > 0.0) {
+      v[i][0] -= 2.0 * vr * ex;
+      v[i][1] -= 2.0 * vr * ey;
+    }
+    n++;
+  }
+  // counted per rank (no collective call per step); the scalar sums the ranks
+  ncontained += n;
+  if (n > 0 && !warned_contain) {
+    error->warning(FLERR, "Fix membrane/boundary {}: fluid atoms crossed the membrane or an end "
+                   "plane at step {} and were reflected back (contain; f_{} counts them)", id,
+                   update->ntimestep, id);
+    warned_contain = 1;
+  }
+}
+
+double FixMembraneBoundary::compute_scalar()
+{
+  double all = 0.0;
+  MPI_Allreduce(&ncontained, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  return all;
 }
 
 void FixMembraneBoundary::setup_pre_force(int)

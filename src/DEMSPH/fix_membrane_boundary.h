@@ -29,6 +29,8 @@ class FixMembraneBoundary : public Fix {
   void init() override;
   void setup_pre_force(int) override;
   void pre_force(int) override;
+  void post_integrate() override;
+  double compute_scalar() override;
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
   void set_arrays(int) override;
@@ -48,6 +50,9 @@ class FixMembraneBoundary : public Fix {
   const DEMSPH::WallState *wall_state[2];
   int wall_index[2];
   int periodic;
+  int contain_group, contain_bit;    // fluid group kept inside (keyword contain), -1: none
+  double ncontained;                 // fluid atoms this rank reflected (the scalar sums the ranks)
+  int warned_contain;
   // per atom: {code, o1, o2, o3}; code 0: not attached yet, > 0: tag of the membrane node
   // it follows, offsets along the node's (normal, ring tangent, binormal); -1 / -2: bottom /
   // top end plane, o1 = z - z_plane
