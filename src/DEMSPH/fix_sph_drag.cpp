@@ -83,6 +83,9 @@ FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
   dtcheck = DEMSPH::DTCHECK_ERROR;
   warned = 0;
   idx_rho = idx_eps = -1;
+  every = 1;
+  idx_dhold = -1;
+  hold_ready = 0;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -195,6 +198,16 @@ void FixSPHDrag::init()
   idx_rho = atom->find_custom("demsph_rhobar", flag, cols);
   idx_eps = atom->find_custom("demsph_eps", flag, cols);
   if (idx_rho < 0 || idx_eps < 0) error->all(FLERR, "Fix sph/drag requires the per-atom fields of pair sph/porous");
+  // the coupling interval of the pair: the drag is evaluated on the pair's full steps (when
+  // its fields are fresh) and held in between
+  every = *(int *) pair->extract("every", dim);
+  hold_ready = 0;
+  idx_dhold = -1;
+  if (every > 1) {
+    idx_dhold = atom->find_custom("demsph_dhold", flag, cols);
+    if (idx_dhold < 0 || flag != 1 || cols != 6)
+      error->all(FLERR, "Fix sph/drag: pair sph/porous every {} but no per-atom array d2_demsph_dhold", every);
+  }
   geom.init(lmp, true);
 
   // the group must hold grains (role solid) and nothing else
@@ -226,6 +239,22 @@ void FixSPHDrag::setup(int vflag)
 void FixSPHDrag::post_force(int vflag)
 {
   v_init(vflag);
+  // pair sph/porous every N > 1: between its full evaluations the drag of the last one is
+  // added again (force and torque per owned atom); outputs are those of that evaluation
+  if (every > 1 && hold_ready && !update->setupflag && update->ntimestep % every != 0) {
+    double **fa = atom->f;
+    double **ta = atom->torque;
+    double **dh = atom->darray[idx_dhold];
+    for (int i = 0; i < atom->nlocal; i++) {
+      fa[i][0] += dh[i][0];
+      fa[i][1] += dh[i][1];
+      fa[i][2] += dh[i][2];
+      ta[i][0] += dh[i][3];
+      ta[i][1] += dh[i][4];
+      ta[i][2] += dh[i][5];
+    }
+    return;
+  }
   grow();
   double **x = atom->x;
   double **v = atom->v;
@@ -265,7 +294,7 @@ void FixSPHDrag::post_force(int vflag)
     const double vpt = vol / npt;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double ftot[3] = {0.0, 0.0, 0.0}, epsum = 0.0, wsum = 0.0;
+    double ftot[3] = {0.0, 0.0, 0.0}, ttot[3] = {0.0, 0.0, 0.0}, epsum = 0.0, wsum = 0.0;
     int nwith = 0;
 
     for (int s = 0; s < npt; s++) {
@@ -319,9 +348,12 @@ void FixSPHDrag::post_force(int vflag)
       f[i][0] += F[0];
       f[i][1] += F[1];
       f[i][2] += F[2];
-      torque[i][0] += r[1] * F[2] - r[2] * F[1];
-      torque[i][1] += r[2] * F[0] - r[0] * F[2];
-      torque[i][2] += r[0] * F[1] - r[1] * F[0];
+      const double tq[3] = {r[1] * F[2] - r[2] * F[1], r[2] * F[0] - r[0] * F[2],
+                            r[0] * F[1] - r[1] * F[0]};
+      torque[i][0] += tq[0];
+      torque[i][1] += tq[1];
+      torque[i][2] += tq[2];
+      for (int k = 0; k < 3; k++) ttot[k] += tq[k];
       for (int k = 0; k < 3; k++) ftot[k] += F[k];
       epsum += e;
       wsum += wmag;
@@ -355,6 +387,13 @@ void FixSPHDrag::post_force(int vflag)
     fdrag[i][0] = ftot[0];
     fdrag[i][1] = ftot[1];
     fdrag[i][2] = ftot[2];
+    if (every > 1) {
+      double *dh = atom->darray[idx_dhold][i];
+      for (int k = 0; k < 3; k++) {
+        dh[k] = ftot[k];
+        dh[3 + k] = ttot[k];
+      }
+    }
     fdrag[i][3] = nwith ? epsum / nwith : 1.0;
     fdrag[i][4] = nwith ? wsum / nwith : 0.0;
     for (int k = 0; k < 3; k++) totals[k] += ftot[k];
@@ -369,6 +408,15 @@ void FixSPHDrag::post_force(int vflag)
       for (int k = 0; k < 6; k++) vatom[j][k] += react[j][4 + k];
 
   double dt_fluid = 1.0e300;
+  if (every > 1) {
+    // held reactions of the SPH particles (grains keep what the loop above stored)
+    double **dh = atom->darray[idx_dhold];
+    for (int j = 0; j < nlocal; j++) {
+      if (mask[j] & groupbit) continue;
+      for (int k = 0; k < 6; k++) dh[j][k] = (k < 3) ? react[j][k] : 0.0;
+    }
+    hold_ready = 1;
+  }
   for (int j = 0; j < nlocal; j++) {
     if (react[j][3] == 0.0) continue;
     f[j][0] += react[j][0];
@@ -394,10 +442,12 @@ void FixSPHDrag::check_dt(double dtlocal)
 {
   double dtmin;
   MPI_Allreduce(&dtlocal, &dtmin, 1, MPI_DOUBLE, MPI_MIN, world);
-  if (update->dt <= dtmin || warned) return;
-  const auto mesg = fmt::format("Fix sph/drag: timestep {:.6g} exceeds the explicit drag limit {:.6g} "
+  // with pair sph/porous every N the drag is held for N steps: N dt must stay below the limit
+  if (update->dt * every <= dtmin || warned) return;
+  const auto mesg = fmt::format("Fix sph/drag: timestep {:.6g}{} exceeds the explicit drag limit {:.6g} "
                                 "(particle relaxation time; reduce the timestep, or run unprotected "
-                                "with dtcheck warn)", update->dt, dtmin);
+                                "with dtcheck warn)", update->dt,
+                                every > 1 ? fmt::format(" x every {}", every) : std::string(), dtmin);
   if (dtcheck == DEMSPH::DTCHECK_ERROR) error->all(FLERR, mesg);
   if (comm->me == 0) error->warning(FLERR, mesg);
   warned = 1;

@@ -51,6 +51,7 @@ class FixSPHDrag : public Fix {
   const int *role;
   class NeighList *list;
   int idx_rho, idx_eps;
+  int every, idx_dhold, hold_ready;    // pair sph/porous every N: drag held in between
   DEMSPH::ClumpGeometry geom{"Fix sph/drag"};    // grain points and their velocities
 
   int nmax;

@@ -51,6 +51,7 @@
 using namespace LAMMPS_NS;
 
 static const char *FIELDS_FIX = "DEMSPH_SPH_FIELDS";
+static const char *HOLD_FIX = "DEMSPH_SPH_HOLD";
 
 /* ---------------------------------------------------------------------- */
 
@@ -60,6 +61,7 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   no_virial_fdotr_compute = 1;
   comm_forward = 3;
+  comm_reverse = 3;    // every N: the held forces of ghosts to their owners
   nextra = 4;
   pvector = new double[nextra];
   set_defaults();
@@ -69,6 +71,13 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   warned_tensile = 0;
   amax = 0.0;
   gforce = nullptr;
+  fbuf = nullptr;
+  nmax_fbuf = 0;
+  every = 1;
+  hold_ready = 0;
+  idx_hold = -1;
+  hold_eng = 0.0;
+  for (double &vv : hold_virial) vv = 0.0;
   vbuf = nullptr;
   listhalf = nullptr;
   nmax_grain = 0;
@@ -86,6 +95,7 @@ PairSPHPorous::~PairSPHPorous()
   delete[] pvector;
   memory->destroy(gforce);
   memory->destroy(vbuf);
+  memory->destroy(fbuf);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -135,6 +145,7 @@ void PairSPHPorous::set_defaults()
   lambda_set = 0;
   visc_all = 1;
   dtcheck = DEMSPH::DTCHECK_ERROR;
+  every = 1;
   B = 0.0;
   geom.reset();
 }
@@ -142,7 +153,7 @@ void PairSPHPorous::set_defaults()
 /* ----------------------------------------------------------------------
    pair_style sph/porous h H rho0 R c0 C mu MU [lambda L] [alpha A] [viscosity all|approaching]
                          [wall summation|extrapolate] [gravity gx gy gz] [pback P]
-                         [epsmin E] [property NAME|none] [dtcheck error|warn|no]
+                         [epsmin E] [property NAME|none] [dtcheck error|warn|no] [every N]
 ------------------------------------------------------------------------- */
 
 void PairSPHPorous::settings(int narg, char **arg)
@@ -199,6 +210,9 @@ void PairSPHPorous::settings(int narg, char **arg)
         error->all(FLERR, "Illegal pair_style sph/porous epsmin {}: must be in (0,1]", val);
     } else if (strcmp(kw, "dtcheck") == 0) {
       dtcheck = DEMSPH::parse_dtcheck(lmp, "pair_style sph/porous", val);
+    } else if (strcmp(kw, "every") == 0) {
+      every = utils::inumeric(FLERR, val, false, lmp);
+      if (every < 1) error->all(FLERR, "Illegal pair_style sph/porous every {}: must be >= 1", val);
     } else if (strcmp(kw, "property") == 0) {
       geom.parse(val);
     } else
@@ -219,6 +233,22 @@ void PairSPHPorous::settings(int narg, char **arg)
   B = c0 * c0 * rho0 / 7.0;
   // pback auto (default): B = rho0 c0^2 / 7, p >= 0 for every density
   if (pback_auto) pback = DEMSPH::tensile_safe_pback(rho0, c0);
+  ensure_hold();
+}
+
+/* ----------------------------------------------------------------------
+   every N > 1: per-atom arrays of the held forces (they migrate with the atoms):
+   d2_demsph_fhold (this style's force on the atom), d2_demsph_dhold (fix sph/drag's force
+   and torque)
+------------------------------------------------------------------------- */
+
+void PairSPHPorous::ensure_hold()
+{
+  hold_ready = 0;
+  if (every <= 1) return;
+  int flag, cols;
+  if (atom->find_custom("demsph_fhold", flag, cols) < 0)
+    modify->add_fix(fmt::format("{} all property/atom d2_demsph_fhold 3 d2_demsph_dhold 6", HOLD_FIX));
 }
 
 /* ----------------------------------------------------------------------
@@ -302,12 +332,22 @@ void PairSPHPorous::init_style()
   // 0.25 h / c0 and viscous limit 0.125 h^2 / nu with nu = lambda h c0 / 10
   dtlimits.mode = dtcheck;
   dtlimits.clear();
-  dtlimits.add(0.25 * h / c0, "acoustic limit 0.25 h/c0");
+  // with every N the forces are held for N steps: the limits apply to N dt
+  const std::string per = (every > 1) ? fmt::format(" / every {}", every) : std::string();
+  dtlimits.add(0.25 * h / c0 / every, "acoustic limit 0.25 h/c0" + per);
   const double nu = (lambda + alpha) * h * c0 / 10.0;
   if (nu > 0.0)
-    dtlimits.add(0.125 * h * h / nu,
-                 fmt::format("viscous limit 0.125 h^2/nu, nu = (lambda + alpha) h c0/10 = {:.6g} "
-                             "(lambda = 10 mu / (rho0 h c0) when mu is given)", nu));
+    dtlimits.add(0.125 * h * h / nu / every,
+                 fmt::format("viscous limit 0.125 h^2/nu{}, nu = (lambda + alpha) h c0/10 = {:.6g} "
+                             "(lambda = 10 mu / (rho0 h c0) when mu is given)", per, nu));
+  hold_ready = 0;
+  idx_hold = -1;
+  if (every > 1) {
+    int flag, cols;
+    idx_hold = atom->find_custom("demsph_fhold", flag, cols);
+    if (idx_hold < 0 || flag != 1 || cols != 3)
+      error->all(FLERR, "Pair sph/porous every {} requires the per-atom array d2_demsph_fhold", every);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -356,11 +396,41 @@ double PairSPHPorous::init_one(int i, int j)
 
 void PairSPHPorous::compute(int eflag, int vflag)
 {
-  ev_init(eflag, vflag);
+  // every N > 1: between full evaluations (steps that are multiples of N, and the set-up of
+  // every run) the forces of the last full evaluation are added again, and its global energy
+  // and virial are reported
+  if (every > 1 && hold_ready && !update->setupflag && update->ntimestep % every != 0) {
+    ev_init(eflag, vflag);
+    double **fa = atom->f;
+    double **fh = atom->darray[idx_hold];
+    for (int i = 0; i < atom->nlocal; i++) {
+      fa[i][0] += fh[i][0];
+      fa[i][1] += fh[i][1];
+      fa[i][2] += fh[i][2];
+    }
+    if (eflag_global) eng_vdwl = hold_eng;
+    if (vflag_global)
+      for (int k = 0; k < 6; k++) virial[k] = hold_virial[k];
+    return;
+  }
+  // a full evaluation that will be held: always with the global energy and virial
+  if (every > 1)
+    ev_init(eflag | ENERGY_GLOBAL, vflag | VIRIAL_PAIR);
+  else
+    ev_init(eflag, vflag);
 
   double **x = atom->x;
   double **v = atom->v;
-  double **f = atom->f;
+  const int nall_f = atom->nlocal + atom->nghost;
+  if (every > 1) {
+    if (atom->nmax > nmax_fbuf) {
+      nmax_fbuf = atom->nmax;
+      memory->destroy(fbuf);
+      memory->create(fbuf, nmax_fbuf, 3, "pair:fbuf");
+    }
+    for (int k = 0; k < nall_f; k++) fbuf[k][0] = fbuf[k][1] = fbuf[k][2] = 0.0;
+  }
+  double **f = (every > 1) ? fbuf : atom->f;
   double *rmass = atom->rmass;
   int *type = atom->type;
   double *rho = atom->dvector[idx_rho];
@@ -654,6 +724,27 @@ void PairSPHPorous::compute(int eflag, int vflag)
   for (int i = 0; i < nlocal; i++)
     if (role[type[i]] == FLUID)
       vmax2 = MAX(vmax2, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+  // every N > 1: add this evaluation to the atoms' forces and keep each owned atom's total
+  // (the ghosts' shares summed on their owners) for the steps until the next one
+  if (every > 1) {
+    double **fa = atom->f;
+    for (int k = 0; k < nall_f; k++) {
+      fa[k][0] += fbuf[k][0];
+      fa[k][1] += fbuf[k][1];
+      fa[k][2] += fbuf[k][2];
+    }
+    if (newton_pair) comm->reverse_comm(this);
+    double **fh = atom->darray[idx_hold];
+    for (int i = 0; i < nlocal; i++) {
+      fh[i][0] = fbuf[i][0];
+      fh[i][1] = fbuf[i][1];
+      fh[i][2] = fbuf[i][2];
+    }
+    hold_eng = eng_vdwl;
+    for (int k = 0; k < 6; k++) hold_virial[k] = virial[k];
+    hold_ready = 1;
+  }
+
   pvector[0] = nclamp;
   pvector[1] = nfluid;
   pvector[2] = nsingular;
@@ -679,6 +770,28 @@ void PairSPHPorous::compute(int eflag, int vflag)
 }
 
 /* ---------------------------------------------------------------------- */
+
+int PairSPHPorous::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    buf[m++] = fbuf[i][0];
+    buf[m++] = fbuf[i][1];
+    buf[m++] = fbuf[i][2];
+  }
+  return m;
+}
+
+void PairSPHPorous::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    fbuf[j][0] += buf[m++];
+    fbuf[j][1] += buf[m++];
+    fbuf[j][2] += buf[m++];
+  }
+}
 
 int PairSPHPorous::pack_forward_comm(int n, int *list, double *buf, int, int *)
 {
@@ -743,22 +856,22 @@ void PairSPHPorous::write_restart_settings(FILE *fp)
   double d[12] = {h, rho0, c0, mu, lambda, epsmin, B, pback, gvec[0], gvec[1], gvec[2], alpha};
   // the clump property: kept only if it was given explicitly (length 0 otherwise)
   const std::string prop = geom.is_explicit() ? geom.property() : std::string();
-  int n[5] = {lambda_set, visc_all, dtcheck, wall_extrapolate, (int) prop.size()};
+  int n[6] = {lambda_set, visc_all, dtcheck, wall_extrapolate, (int) prop.size(), every};
   fwrite(d, sizeof(double), 12, fp);
-  fwrite(n, sizeof(int), 5, fp);
+  fwrite(n, sizeof(int), 6, fp);
   if (n[4]) fwrite(prop.c_str(), sizeof(char), n[4], fp);
 }
 
 void PairSPHPorous::read_restart_settings(FILE *fp)
 {
   double d[12];
-  int n[5];
+  int n[6];
   if (comm->me == 0) {
     utils::sfread(FLERR, d, sizeof(double), 12, fp, nullptr, error);
-    utils::sfread(FLERR, n, sizeof(int), 5, fp, nullptr, error);
+    utils::sfread(FLERR, n, sizeof(int), 6, fp, nullptr, error);
   }
   MPI_Bcast(d, 12, MPI_DOUBLE, 0, world);
-  MPI_Bcast(n, 5, MPI_INT, 0, world);
+  MPI_Bcast(n, 6, MPI_INT, 0, world);
   std::vector<char> prop(n[4] + 1, '\0');
   if (n[4] > 0) {
     if (comm->me == 0) utils::sfread(FLERR, prop.data(), sizeof(char), n[4], fp, nullptr, error);
@@ -767,8 +880,9 @@ void PairSPHPorous::read_restart_settings(FILE *fp)
   set_defaults();
   h = d[0], rho0 = d[1], c0 = d[2], mu = d[3], lambda = d[4], epsmin = d[5], B = d[6], pback = d[7];
   gvec[0] = d[8], gvec[1] = d[9], gvec[2] = d[10], alpha = d[11];
-  lambda_set = n[0], visc_all = n[1], dtcheck = n[2], wall_extrapolate = n[3];
+  lambda_set = n[0], visc_all = n[1], dtcheck = n[2], wall_extrapolate = n[3], every = n[5];
   if (n[4] > 0) geom.parse(prop.data());
+  ensure_hold();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -786,6 +900,7 @@ void *PairSPHPorous::extract(const char *str, int &dim)
   if (strcmp(str, "alpha") == 0) return (void *) &alpha;
   if (strcmp(str, "pback") == 0) return (void *) &pback;
   if (strcmp(str, "epsmin") == 0) return (void *) &epsmin;
+  if (strcmp(str, "every") == 0) return (void *) &every;
   if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
   if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
   if (strcmp(str, "gravity") == 0) {

@@ -38,6 +38,8 @@ class PairSPHPorous : public Pair {
   void read_restart_settings(FILE *) override;
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
   void *extract(const char *, int &) override;
 
   DEMSPH::WendlandC2 kernel;    // the one kernel object (fetched by other DEMSPH styles)
@@ -46,7 +48,11 @@ class PairSPHPorous : public Pair {
 
  protected:
   double h, rho0, c0, mu, lambda, alpha, epsmin, pback;
-  int lambda_set, visc_all, dtcheck;    // dtcheck: DEMSPH::DTCHECK_NO, _WARN, _ERROR
+  int lambda_set, visc_all, dtcheck;
+  int every;                       // full evaluation every N steps, forces held in between
+  int hold_ready, idx_hold, nmax_fbuf;
+  double hold_eng, hold_virial[6];
+  double **fbuf;                   // every > 1: this style's forces of a full evaluation    // dtcheck: DEMSPH::DTCHECK_NO, _WARN, _ERROR
   int wall_extrapolate;            // boundary pressure: 0 summation + Tait, 1 extrapolated
   double gvec[3];                  // gravity for the extrapolated wall pressure
   int *role;                       // per type: NONE, FLUID, BOUNDARY, SOLID
@@ -68,6 +74,7 @@ class PairSPHPorous : public Pair {
   void find_fields();
   void set_defaults();
   void check_particle_radii();
+  void ensure_hold();
 };
 
 }    // namespace LAMMPS_NS
