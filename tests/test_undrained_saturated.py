@@ -20,7 +20,9 @@ EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "examples" / "triaxia
 INPUT = EXAMPLE / "in.triaxial_undrained_saturated"
 # pback 1000 Pa (rho0 c0^2/100, the pair's former default) is the set-up these tests were
 # measured with; with the present default (B = 14.3 kPa) the front test below sees its peak
-# (849 Pa at step 2360) without the decay within 1000 steps: not yet re-measured
+# (849 Pa at step 2360) without the decay within 1000 steps: not yet re-measured.  The
+# coupling interval is the example's default (every 20); the figures in the docstrings were
+# measured with every 1 unless they say otherwise
 QUICK = {"dx": 5.36e-3, "layers": 3, "aart": 1.0, "pback": 1000}
 
 
@@ -112,7 +114,8 @@ def test_pore_pressure_front_after_the_start_of_loading(cons, tmp_path):
     Measured: it grows from 0 to -268 Pa at 1560 steps (0.66 H/c0; the top goes below the
     bottom: the dense skeleton dilates at the moving platen first), decays to -218 Pa at
     2200-2300 steps (19 % below the peak), then grows again with the continued loading
-    (-293 Pa at 3000 steps).  Asserted: a peak of at least 150 Pa within the first crossing,
+    (-293 Pa at 3000 steps); with every 20 (the example's default): peak 276 Pa at 1560
+    steps, then down to 228 Pa (17 %).  Asserted: a peak of at least 150 Pa within the first crossing,
     not at its start, and a decay of at least 10 % within 1000 steps after it.  Fails when
     the loaded run does not load (vshear 0 in both: the difference is 0; checked once)."""
     runs = {}
@@ -127,6 +130,8 @@ def test_pore_pressure_front_after_the_start_of_loading(cons, tmp_path):
     np.savetxt(tmp_path / "front_signal.txt", np.column_stack([steps, s]))
     first = steps <= 2370
     k = int(np.argmax(np.where(first, s, -1.0)))
+    after = (steps > steps[k]) & (steps <= steps[k] + 1000)
+    print("front peak", s[k], "Pa at", steps[k], "steps; min after", s[after].min())
     assert s[k] > 150.0, f"no pressure front: largest |dp| {s[k]:.1f} Pa in the first crossing"
     assert 200 <= steps[k], f"peak at the start ({steps[k]} steps): not a front"
     after = (steps > steps[k]) & (steps <= steps[k] + 1000)
