@@ -22,6 +22,7 @@
 #include "fix_nve_clump.h"
 #include "fix_servo_undrained.h"
 #include "fix_sph_drag.h"
+#include "fix_sph_open.h"
 #include "fix_wall_clump.h"
 #include "pair_granular_clump.h"
 #include "pair_sph_porous.h"
@@ -60,6 +61,10 @@ static Compute *contact_local_clump_creator(LAMMPS *lmp, int argc, char **argv)
 static Fix *sph_drag_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixSPHDrag(lmp, argc, argv);
+}
+static Fix *sph_open_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixSPHOpen(lmp, argc, argv);
 }
 static Fix *wall_clump_creator(LAMMPS *lmp, int argc, char **argv)
 {
@@ -136,6 +141,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "sph/drag";
   plugin.info = "DEMSPH two-way solid-fluid drag (Ergun / Wen-Yu)";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &sph_drag_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "sph/open";
+  plugin.info = "DEMSPH pressure-prescribed open (outflow) boundary of the SPH fluid";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &sph_open_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "fix";

@@ -451,6 +451,18 @@ void PairSPHPorous::compute(int eflag, int vflag)
 
   // pass 1: superficial density, porosity, pressure of fluid and boundary particles
   double nclamp = 0.0, nfluid = 0.0, nnegative = 0.0;
+  // open boundaries (fix sph/open): particles it marks get its pressure instead of Tait's
+  int *open = nullptr;
+  double *popen = nullptr;
+  {
+    int flag, cols;
+    const int io = atom->find_custom("demsph_open", flag, cols);
+    const int ip = atom->find_custom("demsph_popen", flag, cols);
+    if (io >= 0 && ip >= 0) {
+      open = atom->ivector[io];
+      popen = atom->dvector[ip];
+    }
+  }
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int ri = role[type[i]];
@@ -491,6 +503,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
     const double ratio = rsum / (e * rho0);
     const double r2 = ratio * ratio;
     pf[i] = B * (r2 * r2 * r2 * ratio - 1.0) + pback;
+    if (open && open[i]) pf[i] = popen[i];
     if (ri == FLUID) {
       nfluid += 1.0;
       if (pf[i] < 0.0) nnegative += 1.0;
