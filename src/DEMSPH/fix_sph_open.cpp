@@ -12,8 +12,13 @@
        and volume stay those of the summation, so they complete the kernel support of the
        fluid next to the plane);
      - buffer particles are not driven by forces (post_force sets f = 0): they move with the
-       mean velocity of the fluid layer of thickness L (default h) inside the plane (velocity
-       extrapolate, zero-gradient outflow) or keep their own (velocity free);
+       velocity of the fluid at the plane, from a mass-weighted least-squares line v(d)
+       through the fluid layer of thickness L (default 2h) inside it, uniform in the buffer,
+       its normal component corrected by (p_plane - P) / (rho0 c0) with p_plane from the same
+       fit of the fluid pressure (velocity extrapolate: a characteristic, non-reflecting
+       outflow that drives the pressure at the plane to P), or that line continued
+       into the buffer (velocity linear: the buffer dilates as the fluid next to it), or keep
+       their own (free);
      - a particle farther than T beyond the plane has no fluid within its kernel support: it
        is deleted at the next reneighbouring (pre_exchange) and its mass and count are added
        to the fix's outputs, so fluid inside + fluid expelled = the initial fluid mass;
@@ -58,7 +63,9 @@ FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   velmode = VEL_EXTRAPOLATE;
   every = 0;
   h = 0.0;
-  idx_open = idx_popen = -1;
+  idx_open = idx_popen = idx_pf = -1;
+  rho0 = c0 = 0.0;
+  pplane = 0.0;
   mass_out = n_out = 0.0;
   n_buf = m_buf = 0.0;
   vlayer[0] = vlayer[1] = vlayer[2] = 0.0;
@@ -95,8 +102,9 @@ FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
       if (layer <= 0.0) error->all(FLERR, "Illegal fix sph/open layer {}: must be > 0", val);
     } else if (strcmp(kw, "velocity") == 0) {
       if (strcmp(val, "extrapolate") == 0) velmode = VEL_EXTRAPOLATE;
+      else if (strcmp(val, "linear") == 0) velmode = VEL_LINEAR;
       else if (strcmp(val, "free") == 0) velmode = VEL_FREE;
-      else error->all(FLERR, "Illegal fix sph/open velocity {}: must be extrapolate or free", val);
+      else error->all(FLERR, "Illegal fix sph/open velocity {}: must be extrapolate, linear or free", val);
     } else if (strcmp(kw, "every") == 0) {
       every = utils::inumeric(FLERR, val, false, lmp);
       if (every < 0) error->all(FLERR, "Illegal fix sph/open every {}: must be >= 0", val);
@@ -111,7 +119,7 @@ FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
 
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 5;
+  size_vector = 6;
   global_freq = 1;
   extscalar = 0;
   extvector = 0;
@@ -120,8 +128,12 @@ FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
     force_reneighbor = 1;
     next_reneighbor = (update->ntimestep / every) * every + every;
   }
+}
 
-  // the per-atom mark read by pair sph/porous (shared by every fix sph/open)
+// the per-atom mark read by pair sph/porous (shared by every fix sph/open); added here, not
+// in the constructor, since Modify is still placing this fix while the constructor runs
+void FixSPHOpen::post_constructor()
+{
   int flag, cols;
   if (atom->find_custom("demsph_open", flag, cols) < 0)
     modify->add_fix(fmt::format("{} all property/atom i_demsph_open d_demsph_popen ghost no", OPEN_FIX));
@@ -140,9 +152,11 @@ void FixSPHOpen::init()
   if (!pair) error->all(FLERR, "fix sph/open requires pair_style sph/porous");
   int d;
   h = *(double *) pair->extract("h", d);
+  rho0 = *(double *) pair->extract("rho0", d);
+  c0 = *(double *) pair->extract("c0", d);
   role = (const int *) pair->extract("role", d);
   thick_used = thick > 0.0 ? thick : 2.0 * h;
-  if (layer <= 0.0) layer = h;
+  if (layer <= 0.0) layer = 2.0 * h;
 
   int flag, cols;
   idx_open = atom->find_custom("demsph_open", flag, cols);
@@ -151,6 +165,9 @@ void FixSPHOpen::init()
   idx_popen = atom->find_custom("demsph_popen", flag, cols);
   if (idx_popen < 0 || flag != 1 || cols != 0)
     error->all(FLERR, "fix sph/open requires the per-atom property d_demsph_popen");
+  idx_pf = atom->find_custom("demsph_pf", flag, cols);
+  if (idx_pf < 0 || flag != 1 || cols != 0)
+    error->all(FLERR, "fix sph/open requires the per-atom property d_demsph_pf of pair sph/porous");
 
   // the group holds fluid particles of the pair only
   int bad = 0;
@@ -221,31 +238,66 @@ void FixSPHOpen::post_force(int)
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
 
-  double loc[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, all[6];
+  // mass-weighted least-squares line v(d) = v0 + d dv/dd through the fluid layer
+  // -layer < d <= 0 (d the signed distance beyond the plane), per component
+  double *pf = atom->dvector[idx_pf];
+  double loc[17], all[17];
+  for (double &l : loc) l = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double d = outside(x[i]);
     if (d > 0.0) {
-      loc[4] += 1.0;
-      loc[5] += rmass[i];
+      loc[13] += 1.0;
+      loc[14] += rmass[i];
     } else if (d > -layer) {
-      loc[0] += rmass[i];
-      for (int c = 0; c < 3; c++) loc[1 + c] += rmass[i] * v[i][c];
+      const double m = rmass[i];
+      loc[0] += m;
+      loc[1] += m * d;
+      loc[2] += m * d * d;
+      for (int c = 0; c < 3; c++) {
+        loc[3 + c] += m * v[i][c];
+        loc[6 + c] += m * v[i][c] * d;
+      }
+      loc[9] += 1.0;
+      loc[15] += m * pf[i];
+      loc[16] += m * pf[i] * d;
     }
   }
-  MPI_Allreduce(loc, all, 6, MPI_DOUBLE, MPI_SUM, world);
-  n_buf = all[4];
-  m_buf = all[5];
-  if (all[0] > 0.0)
-    for (int c = 0; c < 3; c++) vlayer[c] = all[1 + c] / all[0];
-  const int setv = (velmode == VEL_EXTRAPOLATE) && all[0] > 0.0;
+  MPI_Allreduce(loc, all, 17, MPI_DOUBLE, MPI_SUM, world);
+  n_buf = all[13];
+  m_buf = all[14];
+  double slope[3] = {0.0, 0.0, 0.0};
+  if (all[0] > 0.0) {
+    const double dm = all[1] / all[0];
+    const double var = all[2] / all[0] - dm * dm;
+    for (int c = 0; c < 3; c++) {
+      const double vm = all[3 + c] / all[0];
+      // a line needs particles at two distances at least; else the layer mean
+      if (var > 1.0e-6 * layer * layer) slope[c] = (all[6 + c] / all[0] - vm * dm) / var;
+      vlayer[c] = vm - slope[c] * dm;    // value at the plane, d = 0
+    }
+    // pressure of the fluid at the plane, from the same least-squares line
+    const double pm = all[15] / all[0];
+    double pslope = 0.0;
+    if (var > 1.0e-6 * layer * layer) pslope = (all[16] / all[0] - pm * dm) / var;
+    pplane = pm - pslope * dm;
+    // extrapolate: the value at the plane, uniform in the buffer (no gradient beyond it),
+    // plus the acoustic (characteristic) correction of its normal component: the buffer
+    // recedes faster while the fluid at the plane is above P and slower while below, so
+    // that the pressure at the plane relaxes to P (in about dx / c0) instead of keeping the
+    // compression or suction of a particle-spacing mismatch (summation density)
+    if (velmode != VEL_LINEAR) slope[0] = slope[1] = slope[2] = 0.0;
+    if (velmode == VEL_EXTRAPOLATE) vlayer[dim] += sign * (pplane - pset) / (rho0 * c0);
+  }
+  const int setv = (velmode != VEL_FREE) && all[0] > 0.0;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (!(outside(x[i]) > 0.0)) continue;
+    const double d = outside(x[i]);
+    if (!(d > 0.0)) continue;
     f[i][0] = f[i][1] = f[i][2] = 0.0;
     if (setv)
-      for (int c = 0; c < 3; c++) v[i][c] = vlayer[c];
+      for (int c = 0; c < 3; c++) v[i][c] = vlayer[c] + slope[c] * d;
   }
 }
 
@@ -303,6 +355,7 @@ double FixSPHOpen::compute_vector(int n)
     case 2: return n_buf;
     case 3: return m_buf;
     case 4: return vlayer[dim];
+    case 5: return pplane;
   }
   return 0.0;
 }

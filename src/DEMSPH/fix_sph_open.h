@@ -21,6 +21,7 @@ namespace LAMMPS_NS {
 class FixSPHOpen : public Fix {
  public:
   FixSPHOpen(class LAMMPS *, int, char **);
+  void post_constructor() override;
   int setmask() override;
   void init() override;
   void setup_pre_force(int) override;
@@ -41,16 +42,18 @@ class FixSPHOpen : public Fix {
   double thick;       // buffer thickness (< 0: 2h of the pair)
   double thick_used;
   double layer;       // thickness of the fluid layer whose mean velocity the buffer takes
-  int velmode;        // VEL_EXTRAPOLATE (layer mean) or VEL_FREE (own velocity, no force)
+  int velmode;        // VEL_EXTRAPOLATE (layer mean), VEL_LINEAR (layer line), VEL_FREE (own)
   int every;          // force a reneighbouring (deletion) at least every N steps (0: never)
   double h;           // the pair's h
-  int idx_open, idx_popen;
+  int idx_open, idx_popen, idx_pf;
+  double rho0, c0;     // the pair's
+  double pplane;      // fluid pressure at the plane (least-squares line of the layer)
   double mass_out;    // cumulative mass of the deleted particles
   double n_out;       // cumulative number of deleted particles
   double n_buf, m_buf, vlayer[3];    // present buffer count, mass; layer mean velocity
   const int *role;
 
-  enum { VEL_EXTRAPOLATE = 0, VEL_FREE = 1 };
+  enum { VEL_EXTRAPOLATE = 0, VEL_LINEAR = 1, VEL_FREE = 2 };
   double outside(const double *x) const { return sign * (x[dim] - pos); }
   void mark();
 };

@@ -1,0 +1,374 @@
+#!/usr/bin/env python3
+"""Terzaghi 1-D consolidation of a saturated grain column with a drained top (fix sph/open).
+
+  python bench/terzaghi.py [--nc 4 6 8] [--nprocs 1]     -> bench/RESULTS_terzaghi.md
+
+Scene (all three runs share it; doc/terzaghi.rst):
+  grains: single spheres D = 4.5 mm (Table-3 sphere size), 2650 kg/m3, on a simple-cubic
+          lattice, 4 x 4 columns (periodic x, y: laterally confined by symmetry) and NL = 12
+NP = 3          # grain layers above the drained plane (the porous platen)
+          layers, preloaded by sigma0 (lattice spacing a = D - F0/kn, bottom layer
+          F0/kn into the wall: in equilibrium at the start), kn = kt = 1e3 N/m (scaled down
+          from the paper's 5e6 so that the skeleton is as compressible as the SPH fluid
+          storage: m_v ~ a / kn ~ 4.5e-6 1/Pa, see below), friction 0.5;
+          bottom wall fix wall/clump zplane 0 (undrained: boundary particles below z = 0);
+          the load is a dead load on the top layer (a frictionless loading plate of no mass):
+          sigma0 -> sigma0 + dsigma at t = 0.
+  fluid:  SPH (pair sph/porous) h = 6 mm, dx = L / nc (nc = 4, 6, 8: h/dx = 1.33, 2, 2.67),
+          rho0 = 1000, c0 = 20 m/s (K_f = rho0 c0^2 = 4e5 Pa), mu = 0.32 Pa s (a viscous pore
+          fluid, as centrifuge modellers use: the scaling factor against water is 320, so that
+          c_v = k / (gamma_w (m_v + n / K_f)) ~ 0.03 m2/s and the consolidation of the 54 mm
+          column takes ~ H^2 / c_v ~ 0.1 s ~ 2000 steps of 5e-5 s); drag fix sph/drag
+          (Ergun); drained top: fix sph/open plane z at H + h, pressure pback (the initial
+          pressure), buffer 2h.
+  k:      Darcy run on the same lattice in a fully periodic cube, fixed grains, body force b on
+          the fluid: K = k / gamma_w = q / (rho_f b), q = fluid momentum / (rho0 V).
+  m_v:    drained oedometric step of the same column without fluid (local damping 0.7):
+          m_v = settlement / (H dsigma).
+  series: c_v = K / (m_v + n / K_f), T_v = c_v t / H^2, u0 = dsigma m_v / (m_v + n / K_f),
+          u(z,t) = u0 sum_m 4 / ((2m+1) pi) sin((2m+1) pi (H - z) / (2H)) exp(-(2m+1)^2 pi^2 T_v / 4)
+          (z from the undrained base), settlement S(t) = m_v H [dsigma - u0 (1 - U(T_v))].
+"""
+import argparse
+import math
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests"))
+
+D = 4.5e-3
+R = D / 2
+RHO_S = 2650.0
+KN = 1.0e3
+NCOL = 4
+NL = 12
+NP = 3          # grain layers above the drained plane (the porous platen)
+SIG0 = 1000.0
+DSIG = 2000.0
+H_SPH = 6e-3
+RHO0 = 1000.0
+C0 = 20.0
+MU = 0.32
+DT = 5e-5
+F0 = SIG0 * 0.0   # placeholder, set in geometry()
+
+
+def geometry():
+    """Lattice spacing a (preloaded contacts), column height H, box width L."""
+    # the lattice spacing solves a = D - sigma0 a^2 / kn (each vertical contact carries F0 = sigma0 a^2)
+    a = D
+    for _ in range(50):
+        a = D - SIG0 * a * a / KN
+    F0 = SIG0 * a * a
+    dw = F0 / KN                     # overlap with the bottom wall
+    L = NCOL * a
+    z0 = R - dw                      # centre of the bottom layer
+    ztop = z0 + (NL - 1) * a + R     # top of the top layer
+    zmon = z0 + (NL - NP - 1) * a    # centre of the last layer below the drained plane
+    H = zmon + 0.5 * a               # the drained plane: drainage length from the wall
+    return dict(a=a, F0=F0, dw=dw, L=L, H=H, z0=z0, ztop=ztop, zmon=zmon,
+                n=1 - (math.pi / 6) * D**3 / a**3)
+
+
+def _run(inp, wd, nprocs=1):
+    from conftest import run_lmp
+    t0 = time.time()
+    log = run_lmp(inp, wd, nprocs)
+    return log, time.time() - t0
+
+
+def _rows(log):
+    from conftest import parse_thermo
+    return parse_thermo(log)
+
+
+GRAINS = r"""
+variable a equal {a}
+lattice custom {a} a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0.5 0.5 0.0 origin 0 0 $({z0}/{a})
+region gr block 0 {L} 0 {L} 0 $({z0}+({nl}-0.5)*{a}) units box
+create_atoms 3 region gr
+set type 3 diameter {D}
+set type 3 density {rhos}
+group grains type 3
+variable ztop equal {z0}+({nl}-1)*{a}
+variable istop atom (type==3)*(z>v_ztop-0.25*{a})
+group top variable istop
+variable ismon atom (type==3)*(abs(z-{zmon})<0.25*{a})
+group mon variable ismon
+"""
+
+DRY = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+region box block 0 {L} 0 {L} -0.01 0.1 units box
+create_box 3 box
+{grains}
+pair_style granular/clump property none
+pair_coeff * * kn {kn} kt {kn} mu 0.5
+fix floor grains wall/clump kn {kn} kt {kn} mu 0.5 zplane 0 NULL property none
+fix move grains nve/clump damp 0.7 property none
+variable F equal {F0}
+variable nF equal -v_F
+fix load top addforce 0 0 v_nF
+compute zt mon reduce ave z
+thermo_style custom step c_zt
+thermo_modify format float %.12g
+thermo 500
+timestep {dt}
+run 2000
+variable z0 equal $(c_zt:%.15g)
+variable F equal {F1}
+run 6000
+print "SETTLE $(v_z0-c_zt:%.12g)"
+"""
+
+
+def oedometer(dsig=DSIG):
+    """Drained (dry) oedometric step sigma0 -> sigma0 + dsig: m_v = S / (H dsig)."""
+    g = geometry()
+    inp = DRY.format(grains=GRAINS.format(a=g["a"], z0=g["z0"], L=g["L"], nl=NL, D=D, rhos=RHO_S, zmon=g["zmon"]),
+                     L=g["L"], kn=KN, F0=g["F0"], F1=g["F0"] + dsig * g["a"]**2, dt=DT)
+    with tempfile.TemporaryDirectory() as wd:
+        log, t = _run(inp, wd)
+    S = float(next(l.split()[1] for l in log.splitlines() if l.startswith("SETTLE")))
+    # linear springs in series below the monitored layer: its contacts + the wall contact
+    S_th = dsig * g["a"]**2 * (NL - NP) / KN
+    return dict(S=S, S_lattice=S_th, m_v=S / (g["zmon"] * dsig), wall_s=t)
+
+
+HEAD = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p {zb}
+comm_modify vel yes
+region box block 0 {L} 0 {L} {zlo} {zhi} units box
+create_box 3 box
+"""
+
+SPH = r"""
+pair_style hybrid/overlay granular/clump property none sph/porous h {h} rho0 {rho0} c0 {c0} mu {mu} wall extrapolate gravity 0 0 0 pback {pback} property none
+pair_coeff 3 3 granular/clump kn {kn} kt {kn} mu 0.5
+pair_coeff * * sph/porous fluid boundary solid
+neighbor $(0.15*{dx}) bin
+neigh_modify delay 0 every 1 check yes
+"""
+
+
+def darcy(nc, b=1.0, steps=600, nprocs=1):
+    """Fully periodic cube of NCOL^3 fixed grains and fluid, body force b along z:
+    K = k / gamma_w = q / (rho0 b)."""
+    g = geometry()
+    L, dx = g["L"], g["L"] / nc
+    inp = HEAD.format(zb="p", L=L, zlo=0, zhi=L)
+    inp += GRAINS.format(a=g["a"], z0=0.5 * g["a"], L=L, nl=NCOL, D=D, rhos=RHO_S, zmon=-1)
+    inp += f"""
+lattice sc {dx} origin 0.5 0.5 0.5
+create_atoms 1 box
+group fluid type 1
+set group fluid diameter 1e-4
+set group fluid mass $({RHO0}*{dx}^3)
+""" + SPH.format(h=H_SPH, rho0=RHO0, c0=C0, mu=MU, pback=RHO0 * C0**2 / 7, kn=KN, dx=dx) + f"""
+set_sph fluid saturate density {RHO0}
+fix drag grains sph/drag property none
+fix g fluid gravity {b} vector 0 0 1
+fix nf fluid nve
+variable pz atom mass*vz
+compute pz fluid reduce sum v_pz
+variable ma atom mass
+compute mf fluid reduce sum v_ma
+thermo_style custom step c_pz c_mf f_drag[3]
+thermo_modify format float %.12g
+thermo 20
+timestep {DT}
+run {steps}
+"""
+    with tempfile.TemporaryDirectory() as wd:
+        log, t = _run(inp, wd, nprocs)
+    rows = _rows(log)
+    last = [r for r in rows if r["Step"] >= steps // 2]
+    q = np.mean([r["c_pz"] for r in last]) / (RHO0 * L**3)
+    K = q / (RHO0 * b)
+    # the grains' drag balances the fluid's body force: check
+    fb = rows[-1]["c_mf"] * b
+    return dict(K=K, q=q, drag_over_body=rows[-1]["f_drag[3]"] / fb, wall_s=t, n=g["n"])
+
+
+CONS = r"""
+variable zp equal {zp}
+lattice sc {dx} origin 0.5 0.5 0.5
+region fl block 0 {L} 0 {L} 0 {zf} units box
+region wb block 0 {L} 0 {L} $(-2*{h}) 0 units box
+create_atoms 1 region fl
+create_atoms 2 region wb
+group fluid type 1
+group bnd type 2
+set type 1 diameter 1e-4
+set type 2 diameter 1e-4
+set type 1 mass $({rho0}*{dx}^3)
+set type 2 mass $({rho0}*{dx}^3)
+{sph}
+set_sph all saturate boundary $({dx}^3)
+fix drag grains sph/drag property none
+fix floor grains wall/clump kn {kn} kt {kn} mu 0.5 zplane 0 NULL property none
+variable F equal {F0}
+variable nF equal -v_F
+fix load top addforce 0 0 v_nF
+fix ng grains nve/clump damp {damp} property none
+fix nf fluid nve
+fix open fluid sph/open plane z {zp} side above pressure {pback} buffer {T} every 20
+compute zt mon reduce ave z
+variable ub atom (z<{zb})*(d_demsph_pf-{pback})
+variable nb atom (z<{zb})
+compute ub fluid reduce sum v_ub v_nb
+variable ubase equal c_ub[1]/c_ub[2]
+variable ma atom mass
+compute mf fluid reduce sum v_ma
+thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3]
+thermo_modify format float %.15g
+thermo {every}
+timestep {dt}
+run {nsettle}
+variable z0 equal $(c_zt:%.15g)
+variable ztr equal v_z0-c_zt
+thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3] v_ztr
+thermo_modify format float %.15g
+reset_timestep 0
+variable pe atom d_demsph_pf-{pback}
+compute ch fluid chunk/atom bin/1d z 0 {dz} bound z 0 {H} units box
+fix prof fluid ave/chunk 1 1 {pevery} ch v_pe file prof.txt
+variable F equal {F1}
+{mid}
+run {nrun}
+{tail}
+"""
+
+
+def consolidation(nc, nrun=None, nprocs=1, every=20, nsettle=200, mid="", tail="", keep=None, damp=0.7):
+    g = geometry()
+    L, H = g["L"], g["H"]
+    dx = L / nc
+    h = H_SPH
+    zp = H
+    zf = g["ztop"] + h               # fluid up to h above the grains
+    T = zf - zp + 2 * h              # buffer: all the fluid above the plane
+    pback = RHO0 * C0**2 / 7
+    if nrun is None:
+        nrun = 2400
+    inp = HEAD.format(zb="f", L=L, zlo=-2 * h - 0.2 * dx, zhi=zp + T + 4 * h)
+    inp += GRAINS.format(a=g["a"], z0=g["z0"], L=L, nl=NL, D=D, rhos=RHO_S, zmon=g["zmon"])
+    inp += CONS.format(zp=zp, dx=dx, L=L, T=T, zf=zf, rho0=RHO0,
+                       sph=SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=pback, kn=KN, dx=dx),
+                       h=h, kn=KN, F0=g["F0"], F1=g["F0"] + DSIG * g["a"]**2, pback=pback, zb=2 * g["a"],
+                       every=every, dt=DT, nsettle=nsettle, nrun=nrun, dz=H / 6, H=H,
+                       pevery=every * 5, mid=mid, tail=tail, damp=damp)
+    wd = keep or tempfile.mkdtemp()
+    log, t = _run(inp, wd, nprocs)
+    rows = _rows(log)
+    cons = [r for r in rows if "v_ztr" in r]
+    prof = Path(wd, "prof.txt").read_text() if Path(wd, "prof.txt").exists() else ""
+    return dict(rows=rows, cons=cons, wall_s=t, dx=dx, zb=2 * g["a"], prof=prof, log=log,
+                g=g, inp=inp)
+
+
+def series_u(z, t, H, cv, u0, nterm=200):
+    Tv = cv * t / H**2
+    s = 0.0
+    for m in range(nterm):
+        M = (2 * m + 1) * math.pi / 2
+        s += 2 / M * math.sin(M * (H - z) / H) * math.exp(-M * M * Tv)
+    return u0 * s
+
+
+def series_uint(zm, t, H, cv, u0, nterm=200):
+    """int_0^zm u(z, t) dz of the series."""
+    Tv = cv * t / H**2
+    s = 0.0
+    for m in range(nterm):
+        M = (2 * m + 1) * math.pi / 2
+        s += 2 / M * (H / M) * math.cos(M * (H - zm) / H) * math.exp(-M * M * Tv)
+    return u0 * s
+
+
+def series_U(t, H, cv, nterm=200):
+    Tv = cv * t / H**2
+    return 1 - sum(8 / ((2 * m + 1)**2 * math.pi**2) * math.exp(-(2 * m + 1)**2 * math.pi**2 * Tv / 4)
+                   for m in range(nterm))
+
+
+def compare(res, K, m_v):
+    """Errors of u(base) and settlement against the series, from T_v = 0.05 on."""
+    g = res["g"]
+    H, n = g["H"], g["n"]
+    Kf = RHO0 * C0**2
+    S_st = m_v + n / Kf
+    cv = K / S_st
+    u0 = DSIG * m_v / S_st
+    zb = res["zb"]
+    out = []
+    for r in res["cons"]:
+        t = r["Step"] * DT
+        Tv = cv * t / H**2
+        if Tv < 0.05:
+            continue
+        uth = series_uint(zb, t, H, cv, u0) / zb     # mean over the base window
+        Sth = m_v * g["zmon"] * (DSIG - series_uint(g["zmon"], t, H, cv, u0) / g["zmon"])
+        out.append((Tv, r["v_ubase"], uth, r["v_ztr"], Sth))
+    a = np.array(out)
+    eu = np.max(np.abs(a[:, 1] - a[:, 2])) / u0
+    eS = np.max(np.abs(a[:, 3] - a[:, 4])) / (m_v * g["zmon"] * DSIG)
+    return dict(cv=cv, u0=u0, err_u=eu, err_S=eS, table=a, Tv_end=a[-1, 0])
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--nc", type=int, nargs="+", default=[4, 6, 8])
+    ap.add_argument("--nprocs", type=int, default=1)
+    args = ap.parse_args()
+    oed = oedometer()
+    print("oedometer", oed)
+    lines = []
+    for nc in args.nc:
+        dk = darcy(nc, nprocs=args.nprocs)
+        print("darcy", nc, dk)
+        res = consolidation(nc, nprocs=args.nprocs)
+        c = compare(res, dk["K"], oed["m_v"])
+        mf = [r["c_mf"] + r["f_open[1]"] for r in res["rows"]]
+        dm = max(abs(m - mf[0]) for m in mf) / mf[0]
+        print("cons", nc, res["wall_s"], {k: v for k, v in c.items() if k != "table"}, dm)
+        lines.append((nc, res["dx"], dk, res, c, dm))
+    write_results(oed, lines)
+
+
+def write_results(oed, lines):
+    g = geometry()
+    Kf = RHO0 * C0**2
+    out = ["# Terzaghi consolidation with fix sph/open (bench/terzaghi.py)", "",
+           f"Column: {NCOL}x{NCOL}x{NL} spheres D = {D*1e3} mm on a simple-cubic lattice "
+           f"(a = {g['a']*1e3:.5f} mm, n = {g['n']:.4f}), H = {g['H']*1e3:.3f} mm, kn = {KN:g} N/m, "
+           f"sigma0 = {SIG0:g} Pa, dsigma = {DSIG:g} Pa; SPH h = {H_SPH*1e3} mm, c0 = {C0} m/s "
+           f"(K_f = {Kf:.3g} Pa, n/K_f = {g['n']/Kf:.4g} 1/Pa), mu = {MU} Pa s (x{MU/1e-3:.0f} water), "
+           f"dt = {DT:g} s.", "",
+           f"Drained oedometric step (dry, damped): settlement {oed['S']:.6e} m "
+           f"(springs in series {oed['S_lattice']:.6e}), m_v = {oed['m_v']:.5e} 1/Pa.", "",
+           "| nc | dx (mm) | h/dx | K = k/gamma_w (m2/(Pa s)) | k (m/s, gamma_w = 9810) | c_v (m2/s) | u0 (Pa) "
+           "| T_v end | max err u(base)/u0 | max err S/S_inf | mass balance (rel) | wall (s) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for nc, dx, dk, res, c, dm in lines:
+        out.append(f"| {nc} | {dx*1e3:.3f} | {H_SPH/dx:.2f} | {dk['K']:.4e} | {dk['K']*9810:.4e} | "
+                   f"{c['cv']:.4e} | {c['u0']:.1f} | {c['Tv_end']:.2f} | {c['err_u']:.4f} | "
+                   f"{c['err_S']:.4f} | {dm:.1e} | {res['wall_s']:.0f} |")
+    out.append("")
+    (HERE / "RESULTS_terzaghi.md").write_text("\n".join(out) + "\n")
+
+
+if __name__ == "__main__":
+    main()
