@@ -50,11 +50,14 @@ NL = 12
 NP = 3          # grain layers above the drained plane (the porous platen)
 SIG0 = 1000.0
 DSIG = 2000.0
-H_SPH = 6e-3
+HDX = 2.0       # h / dx (the resolution study refines dx and h together)
 RHO0 = 1000.0
 C0 = 20.0
 MU = 0.32
 DT = 5e-5
+TV_MIN = 0.05   # errors are taken from T_v = 0.05 on
+DAMP = 0.2      # Cundall local damping of the grains (quasi-static loading)
+NRAMP = 200     # the load rises linearly over 200 steps (0.01 s, about one period of the column)
 F0 = SIG0 * 0.0   # placeholder, set in geometry()
 
 
@@ -168,6 +171,7 @@ def darcy(nc, b=1.0, steps=600, nprocs=1):
     K = k / gamma_w = q / (rho0 b)."""
     g = geometry()
     L, dx = g["L"], g["L"] / nc
+    h = HDX * dx
     inp = HEAD.format(zb="p", L=L, zlo=0, zhi=L)
     inp += GRAINS.format(a=g["a"], z0=0.5 * g["a"], L=L, nl=NCOL, D=D, rhos=RHO_S, zmon=-1)
     inp += f"""
@@ -176,7 +180,7 @@ create_atoms 1 box
 group fluid type 1
 set group fluid diameter 1e-4
 set group fluid mass $({RHO0}*{dx}^3)
-""" + SPH.format(h=H_SPH, rho0=RHO0, c0=C0, mu=MU, pback=RHO0 * C0**2 / 7, kn=KN, dx=dx) + f"""
+""" + SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=RHO0 * C0**2 / 7, kn=KN, dx=dx) + f"""
 set_sph fluid saturate density {RHO0}
 fix drag grains sph/drag property none
 fix g fluid gravity {b} vector 0 0 1
@@ -245,18 +249,19 @@ reset_timestep 0
 variable pe atom d_demsph_pf-{pback}
 compute ch fluid chunk/atom bin/1d z 0 {dz} bound z 0 {H} units box
 fix prof fluid ave/chunk 1 1 {pevery} ch v_pe file prof.txt
-variable F equal {F1}
+variable F equal {F0}+({F1}-{F0})*((step<{nramp})*step/{nramp}+(step>={nramp}))
 {mid}
 run {nrun}
 {tail}
 """
 
 
-def consolidation(nc, nrun=None, nprocs=1, every=20, nsettle=200, mid="", tail="", keep=None, damp=0.7):
+def consolidation(nc, nrun=None, nprocs=1, every=50, nsettle=600, mid="", tail="", keep=None, damp=DAMP,
+                  nramp=NRAMP):
     g = geometry()
     L, H = g["L"], g["H"]
     dx = L / nc
-    h = H_SPH
+    h = HDX * dx
     zp = H
     zf = g["ztop"] + h               # fluid up to h above the grains
     T = zf - zp + 2 * h              # buffer: all the fluid above the plane
@@ -269,13 +274,13 @@ def consolidation(nc, nrun=None, nprocs=1, every=20, nsettle=200, mid="", tail="
                        sph=SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=pback, kn=KN, dx=dx),
                        h=h, kn=KN, F0=g["F0"], F1=g["F0"] + DSIG * g["a"]**2, pback=pback, zb=2 * g["a"],
                        every=every, dt=DT, nsettle=nsettle, nrun=nrun, dz=H / 6, H=H,
-                       pevery=every * 5, mid=mid, tail=tail, damp=damp)
+                       pevery=every * 5, mid=mid, tail=tail, damp=damp, nramp=nramp)
     wd = keep or tempfile.mkdtemp()
     log, t = _run(inp, wd, nprocs)
     rows = _rows(log)
     cons = [r for r in rows if "v_ztr" in r]
     prof = Path(wd, "prof.txt").read_text() if Path(wd, "prof.txt").exists() else ""
-    return dict(rows=rows, cons=cons, wall_s=t, dx=dx, zb=2 * g["a"], prof=prof, log=log,
+    return dict(rows=rows, cons=cons, wall_s=t, dx=dx, h=h, nramp=nramp, zb=2 * g["a"], prof=prof, log=log,
                 g=g, inp=inp)
 
 
@@ -313,14 +318,21 @@ def compare(res, K, m_v):
     cv = K / S_st
     u0 = DSIG * m_v / S_st
     zb = res["zb"]
+    zm = g["zmon"]
+    tr = res.get("nramp", NRAMP) * DT
     out = []
     for r in res["cons"]:
         t = r["Step"] * DT
         Tv = cv * t / H**2
-        if Tv < 0.05:
+        if Tv < TV_MIN:
             continue
-        uth = series_uint(zb, t, H, cv, u0) / zb     # mean over the base window
-        Sth = m_v * g["zmon"] * (DSIG - series_uint(g["zmon"], t, H, cv, u0) / g["zmon"])
+        # response to the ramp: (1/tr) int_0^min(t,tr) step_response(t - s) ds (midpoints)
+        ns = 40
+        w = min(t, tr)
+        ss = (np.arange(ns) + 0.5) * w / ns
+        uth = np.mean([series_uint(zb, t - x, H, cv, u0) / zb for x in ss]) * w / tr
+        uin = np.mean([series_uint(zm, t - x, H, cv, u0) for x in ss]) * w / tr
+        Sth = m_v * (zm * DSIG * w / tr - uin)
         out.append((Tv, r["v_ubase"], uth, r["v_ztr"], Sth))
     a = np.array(out)
     eu = np.max(np.abs(a[:, 1] - a[:, 2])) / u0
@@ -334,18 +346,18 @@ def main():
     ap.add_argument("--nprocs", type=int, default=1)
     args = ap.parse_args()
     oed = oedometer()
-    print("oedometer", oed)
+    print("oedometer", oed, flush=True)
     lines = []
     for nc in args.nc:
         dk = darcy(nc, nprocs=args.nprocs)
-        print("darcy", nc, dk)
+        print("darcy", nc, dk, flush=True)
         res = consolidation(nc, nprocs=args.nprocs)
         c = compare(res, dk["K"], oed["m_v"])
-        mf = [r["c_mf"] + r["f_open[1]"] for r in res["rows"]]
+        mf = [r["c_mf"] + r["f_open[1]"] for r in res["rows"] if "f_open[1]" in r]
         dm = max(abs(m - mf[0]) for m in mf) / mf[0]
-        print("cons", nc, res["wall_s"], {k: v for k, v in c.items() if k != "table"}, dm)
+        print("cons", nc, res["wall_s"], {k: v for k, v in c.items() if k != "table"}, dm, flush=True)
         lines.append((nc, res["dx"], dk, res, c, dm))
-    write_results(oed, lines)
+        write_results(oed, lines)
 
 
 def write_results(oed, lines):
@@ -353,20 +365,38 @@ def write_results(oed, lines):
     Kf = RHO0 * C0**2
     out = ["# Terzaghi consolidation with fix sph/open (bench/terzaghi.py)", "",
            f"Column: {NCOL}x{NCOL}x{NL} spheres D = {D*1e3} mm on a simple-cubic lattice "
-           f"(a = {g['a']*1e3:.5f} mm, n = {g['n']:.4f}), H = {g['H']*1e3:.3f} mm, kn = {KN:g} N/m, "
-           f"sigma0 = {SIG0:g} Pa, dsigma = {DSIG:g} Pa; SPH h = {H_SPH*1e3} mm, c0 = {C0} m/s "
+           f"(a = {g['a']*1e3:.5f} mm, n = {g['n']:.4f}); drained plane at H = {g['H']*1e3:.3f} mm "
+           f"({NL - NP} layers below it, {NP} above: the porous platen), kn = {KN:g} N/m, "
+           f"sigma0 = {SIG0:g} Pa, dsigma = {DSIG:g} Pa (ramped over {NRAMP} steps), Cundall damping {DAMP}; "
+           f"SPH h = {HDX:g} dx, c0 = {C0:g} m/s "
            f"(K_f = {Kf:.3g} Pa, n/K_f = {g['n']/Kf:.4g} 1/Pa), mu = {MU} Pa s (x{MU/1e-3:.0f} water), "
            f"dt = {DT:g} s.", "",
-           f"Drained oedometric step (dry, damped): settlement {oed['S']:.6e} m "
+           f"Drained oedometric step (dry, damped) of the layer below the plane: settlement {oed['S']:.6e} m "
            f"(springs in series {oed['S_lattice']:.6e}), m_v = {oed['m_v']:.5e} 1/Pa.", "",
-           "| nc | dx (mm) | h/dx | K = k/gamma_w (m2/(Pa s)) | k (m/s, gamma_w = 9810) | c_v (m2/s) | u0 (Pa) "
-           "| T_v end | max err u(base)/u0 | max err S/S_inf | mass balance (rel) | wall (s) |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           f"Errors: largest |measured - series| from T_v = {TV_MIN} on (u: mean excess pore pressure over "
+           f"the base window z < 2a, / u0; S: settlement of the last layer below the plane, / its final value); "
+           f"the late errors from T_v = 0.5 on.", "",
+           "| nc | dx (mm) | h (mm) | K = k/gamma_w (m2/(Pa s)) | k (m/s, gamma_w 9810) | c_v (m2/s) | u0 (Pa) "
+           "| steps | err u | err S | err u (T_v>0.5) | err S (T_v>0.5) | mass balance (rel) | Darcy wall (s) | consolidation wall (s) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for nc, dx, dk, res, c, dm in lines:
-        out.append(f"| {nc} | {dx*1e3:.3f} | {H_SPH/dx:.2f} | {dk['K']:.4e} | {dk['K']*9810:.4e} | "
-                   f"{c['cv']:.4e} | {c['u0']:.1f} | {c['Tv_end']:.2f} | {c['err_u']:.4f} | "
-                   f"{c['err_S']:.4f} | {dm:.1e} | {res['wall_s']:.0f} |")
+        a = c["table"]
+        late = a[a[:, 0] >= 0.5]
+        eul = np.max(np.abs(late[:, 1] - late[:, 2])) / c["u0"]
+        eSl = np.max(np.abs(late[:, 3] - late[:, 4])) / (oed["m_v"] * g["zmon"] * DSIG)
+        nsteps = res["cons"][-1]["Step"]
+        out.append(f"| {nc} | {dx*1e3:.3f} | {res['h']*1e3:.3f} | {dk['K']:.4e} | {dk['K']*9810:.4e} | "
+                   f"{c['cv']:.4e} | {c['u0']:.1f} | {nsteps} | {c['err_u']:.4f} | "
+                   f"{c['err_S']:.4f} | {eul:.4f} | {eSl:.4f} | {dm:.1e} | {dk['wall_s']:.0f} | {res['wall_s']:.0f} |")
     out.append("")
+    for nc, dx, dk, res, c, dm in lines:
+        out.append(f"nc = {nc}: T_v, u_base measured, series (Pa), settlement measured, series (m)")
+        out.append("")
+        out.append("| T_v | u meas | u series | S meas | S series |")
+        out.append("|---|---|---|---|---|")
+        for row in c["table"][::4]:
+            out.append("| {:.3f} | {:.1f} | {:.1f} | {:.4e} | {:.4e} |".format(*row))
+        out.append("")
     (HERE / "RESULTS_terzaghi.md").write_text("\n".join(out) + "\n")
 
 

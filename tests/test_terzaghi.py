@@ -1,0 +1,237 @@
+"""fix sph/open (issue 14): a pressure-prescribed outflow boundary of the SPH fluid, and the
+Terzaghi consolidation of a saturated grain column drained through it.
+
+The consolidation scene is bench/terzaghi.py's (its docstring and doc/terzaghi.rst have the
+set-up and the scaling: spheres D = 4.5 mm on a simple-cubic lattice, kn = 1e3 N/m, pore fluid
+320 times as viscous as water, c0 = 20 m/s); bench/RESULTS_terzaghi.md has the numbers of
+three resolutions.  The accounting scenes below are a periodic fluid block streaming through
+the open plane, so that particles really leave.
+"""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import parse_thermo, run_lmp
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+import terzaghi  # noqa: E402
+
+# ------------------------------------------------------------------ consolidation
+
+
+def test_terzaghi_consolidation_against_the_series():
+    """nc = 6 (dx = 2.99 mm, h = 2 dx): k from the Darcy run, m_v from the dry oedometric
+    step, c_v = k / (gamma_w (m_v + n / K_f)), then the consolidation (ramped load, 2400
+    steps, T_v to 1.9).  Measured (bench/RESULTS_terzaghi.md): m_v = 4.7447e-6 1/Pa (the
+    lattice's springs in series to 2e-7), K = k/gamma_w = 1.547e-7 m2/(Pa s) (Kozeny-Carman
+    with Ergun's 150: 1.66e-7), c_v = 0.0261 m2/s, u0 = 1603 Pa.  Tolerances: from T_v = 0.5
+    on, the base pore pressure within 3 % of u0 and the settlement within 3 % of its final
+    value (measured about 1 % and 1.5 %); from T_v = 0.05 on, 30 % and 12 % (measured ~25 %
+    and ~11 %: the early response lags the series, the drained plane's kernel reach 2h is 30 %
+    of H at this resolution, see the doc).  The fluid mass inside + the mass expelled stays
+    the initial mass to round-off."""
+    oed = terzaghi.oedometer()
+    assert oed["S"] == pytest.approx(oed["S_lattice"], rel=1e-4)
+    dk = terzaghi.darcy(6)
+    assert dk["drag_over_body"] == pytest.approx(1.0, abs=2e-3)
+    assert dk["K"] == pytest.approx(1.55e-7, rel=0.05)
+    res = terzaghi.consolidation(6)
+    c = terzaghi.compare(res, dk["K"], oed["m_v"])
+    a = c["table"]
+    late = a[a[:, 0] >= 0.5]
+    eu_late = np.max(np.abs(late[:, 1] - late[:, 2])) / c["u0"]
+    eS_late = np.max(np.abs(late[:, 3] - late[:, 4])) / (oed["m_v"] * res["g"]["zmon"] * terzaghi.DSIG)
+    print({k: v for k, v in c.items() if k != "table"}, eu_late, eS_late, res["wall_s"])
+    assert c["Tv_end"] > 1.5
+    assert eu_late < 0.03
+    assert eS_late < 0.03
+    assert c["err_u"] < 0.30
+    assert c["err_S"] < 0.12
+    m = np.array([r["c_mf"] + r["f_open[1]"] for r in res["rows"] if "f_open[1]" in r])
+    assert np.max(np.abs(m - m[0])) < 1e-12 * m[0]
+
+
+# ------------------------------------------------------------------ accounting scenes
+
+STREAM = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+comm_modify vel yes
+region box block 0 6e-3 0 6e-3 0 24e-3 units box
+create_box 1 box
+lattice sc 1e-3 origin 0.5 0.5 0.5
+create_atoms 1 box
+group fluid type 1
+set group fluid diameter 1e-4
+set group fluid mass 1e-6
+velocity fluid set 0 0 0.3
+pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 1e-3 property none
+pair_coeff * * fluid
+neighbor 3e-4 bin
+fix nf fluid nve
+fix open fluid sph/open plane z 14e-3 side above pressure ${P} buffer 4e-3 every 10
+variable ma atom mass
+compute mf fluid reduce sum v_ma
+variable bad atom (z>14e-3)*abs(d_demsph_pf-${P})
+compute bad fluid reduce max v_bad
+thermo_style custom step atoms c_mf f_open[1] f_open[2] f_open[3] f_open[4] f_open f_open[5] f_open[6] c_bad
+thermo_modify format float %.17g lost error
+thermo 50
+timestep 2e-5
+"""
+
+
+def _stream(tmp_path, nprocs=1, steps=600, P=10000.0, extra=""):
+    log = run_lmp(STREAM + extra + f"run {steps}\n", tmp_path, nprocs, variables={"P": P})
+    return [r for r in parse_thermo(log) if "f_open[1]" in r]
+
+
+def test_open_mass_balance_outputs_and_buffer_pressure(tmp_path):
+    """A periodic fluid block streaming up at 0.3 m/s through the plane z = 14 mm (buffer 4 mm,
+    pressure 1e4 Pa): particles beyond the buffer are deleted (every 10 steps) and counted;
+    fluid inside + expelled = initial mass to round-off; the count of particles out equals the
+    drop of the atom count; every particle above the plane has the pressure P exactly;
+    f_open = f_open[1]."""
+    rows = _stream(tmp_path)
+    m0 = rows[0]["c_mf"]
+    n0 = rows[0]["Atoms"]
+    assert rows[-1]["f_open[2]"] > 100                    # particles really left
+    for r in rows:
+        assert r["c_mf"] + r["f_open[1]"] == pytest.approx(m0, rel=1e-13)
+        assert n0 - r["Atoms"] == r["f_open[2]"]
+        assert r["f_open"] == r["f_open[1]"]
+        assert r["f_open[4]"] == pytest.approx(r["f_open[3]"] * 1e-6, rel=1e-12)
+        assert r["c_bad"] == 0.0
+    assert rows[-1]["f_open[3]"] > 0
+
+
+def test_open_two_ranks_same_accounting(tmp_path):
+    """The streaming block on 1 and 2 ranks: same particles out, same mass out and inside."""
+    r1 = _stream(tmp_path / "a", 1, steps=300)
+    r2 = _stream(tmp_path / "b", 2, steps=300)
+    assert len(r1) == len(r2)
+    for a, b in zip(r1, r2):
+        assert a["f_open[2]"] == b["f_open[2]"]
+        assert a["Atoms"] == b["Atoms"]
+        assert a["f_open[1]"] == pytest.approx(b["f_open[1]"], rel=1e-12, abs=1e-20)
+        assert a["c_mf"] == pytest.approx(b["c_mf"], rel=1e-12)
+        assert a["f_open[5]"] == pytest.approx(b["f_open[5]"], rel=1e-6, abs=1e-9)
+
+
+def test_open_restart_in_the_middle(tmp_path):
+    """write_restart after 300 steps, read_restart and 300 more: the cumulative outputs
+    (mass and particles out) continue from their values, and the run matches the
+    uninterrupted one."""
+    full = _stream(tmp_path / "full", 1, steps=600)
+    run_lmp(STREAM + "run 300\nwrite_restart mid.restart\n", tmp_path / "r", 1, variables={"P": 1e4})
+    cont = r"""
+read_restart mid.restart
+comm_modify vel yes
+neighbor 3e-4 bin
+fix nf fluid nve
+fix open fluid sph/open plane z 14e-3 side above pressure ${P} buffer 4e-3 every 10
+variable ma atom mass
+compute mf fluid reduce sum v_ma
+thermo_style custom step atoms c_mf f_open[1] f_open[2]
+thermo_modify format float %.17g lost error
+thermo 50
+timestep 2e-5
+run 300
+"""
+    log = run_lmp(cont, tmp_path / "r", 1, variables={"P": 1e4})
+    rows = [r for r in parse_thermo(log) if "f_open[1]" in r]
+    ref = {r["Step"]: r for r in full}
+    assert rows[0]["Step"] == 300
+    assert rows[0]["f_open[2]"] == ref[300]["f_open[2]"] > 0
+    for r in rows:
+        q = ref[r["Step"]]
+        assert r["f_open[2]"] == q["f_open[2]"]
+        assert r["f_open[1]"] == pytest.approx(q["f_open[1]"], rel=1e-12)
+        assert r["c_mf"] + r["f_open[1]"] == pytest.approx(full[0]["c_mf"], rel=1e-13)
+
+
+def test_terzaghi_restart_in_the_middle_of_consolidation(tmp_path):
+    """The consolidation column (nc = 4) restarted after 300 of 600 loading steps continues
+    as the uninterrupted run: base pore pressure and settlement (v_ztr from the reference
+    z0 kept by the input) agree to 1e-6 of u0 and of the final settlement."""
+    full = terzaghi.consolidation(4, nrun=600, keep=str(tmp_path / "full"))
+    half = terzaghi.consolidation(4, nrun=300, keep=str(tmp_path / "half"),
+                                  tail="write_restart mid.restart\n")
+    inp = half["inp"]
+    # the continuation: the same styles and fixes after read_restart (pair settings, atoms,
+    # types, groups and the fix sph/open totals come from the file)
+    lines = inp.splitlines()
+    k0 = next(i for i, l in enumerate(lines) if l.startswith("fix drag"))
+    k1 = next(i for i, l in enumerate(lines) if l.startswith("run "))
+    cont = ["read_restart mid.restart", "comm_modify vel yes"]
+    cont += [l for l in lines if l.startswith(("neighbor", "neigh_modify"))]
+    cont += [l for l in lines if l.startswith("pair_coeff")]
+    z0 = half["cons"][0]["c_zt"] + 0.0
+    body = lines[k0:k1]
+    body = [l for l in body if not l.startswith(("run", "reset_timestep", "variable z0"))]
+    cont += body
+    cont = "\n".join(cont).replace("variable F equal", "variable F equal", 1)
+    cont = cont.replace("thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3]\n", "")
+    cont += f"\nvariable z0 equal {half['rows'][0]['c_zt'] if False else 0}\n"
+    # z0 of the reference run: the value printed before loading
+    z0 = next(r["c_zt"] for r in full["rows"] if "v_ztr" in r and r["Step"] == 0)
+    cont += f"variable z0 equal {z0!r}\nvariable ztr equal v_z0-c_zt\n"
+    cont += "thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3] v_ztr\n"
+    cont += "thermo_modify format float %.15g\nrun 300\n"
+    log = run_lmp(cont, tmp_path / "half", 1)
+    rows = [r for r in parse_thermo(log) if "v_ztr" in r]
+    ref = {r["Step"]: r for r in full["cons"]}
+    assert rows[0]["Step"] == 300
+    S_inf = 0.36e-3
+    for r in rows:
+        q = ref[r["Step"]]
+        assert r["v_ubase"] == pytest.approx(q["v_ubase"], abs=1e-6 * 1600)
+        assert r["v_ztr"] == pytest.approx(q["v_ztr"], abs=1e-6 * S_inf)
+
+
+# ------------------------------------------------------------------ bad inputs
+
+BASE = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+region box block 0 4e-3 0 4e-3 0 8e-3 units box
+create_box 2 box
+lattice sc 1e-3 origin 0.5 0.5 0.5
+create_atoms 1 box
+group fluid type 1
+set group fluid diameter 1e-4
+set group fluid mass 1e-6
+"""
+PAIR = "pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 1e-3 property none\npair_coeff * * fluid boundary\n"
+BAD = [
+    ("fix o fluid sph/open side above pressure 0\n", "missing plane"),
+    ("fix o fluid sph/open plane w 1e-3 side above pressure 0\n", "plane w: must be x, y or z"),
+    ("fix o fluid sph/open plane z 1e-3 pressure 0\n", "missing side"),
+    ("fix o fluid sph/open plane z 1e-3 side up pressure 0\n", "side up: must be above or below"),
+    ("fix o fluid sph/open plane z 1e-3 side above\n", "missing pressure"),
+    ("fix o fluid sph/open plane z 1e-3 side above pressure 0 buffer 0\n", "buffer 0: must be > 0"),
+    ("fix o fluid sph/open plane z 1e-3 side above pressure 0 layer -1\n", "layer -1: must be > 0"),
+    ("fix o fluid sph/open plane z 1e-3 side above pressure 0 velocity fast\n", "velocity fast"),
+    ("fix o fluid sph/open plane z 1e-3 side above pressure 0 every -2\n", "every -2: must be >= 0"),
+    ("fix o fluid sph/open plane z 1e-3 side above pressure 0 colour red\n", "Unknown fix sph/open keyword colour"),
+    ("fix o fluid sph/open plane z 1e-3 side above pressure 0 buffer\n", "buffer needs a value"),
+    ("pair_style zero 2e-3\npair_coeff * *\nfix o fluid sph/open plane z 1e-3 side above pressure 0\nrun 0\n",
+     "requires pair_style sph/porous"),
+    ("set atom 1 type 2\nfix o all sph/open plane z 1e-3 side above pressure 0\nrun 0\n",
+     "not fluid particles of pair sph/porous"),
+]
+
+
+@pytest.mark.parametrize("cmd,msg", BAD)
+def test_bad_inputs(tmp_path, cmd, msg):
+    text = BASE + (PAIR if "pair_style" not in cmd else "") + cmd
+    with pytest.raises(RuntimeError) as e:
+        run_lmp(text, tmp_path, 1)
+    assert msg in str(e.value)
