@@ -59,18 +59,21 @@ STREAM = r"""
 units si
 atom_style sphere
 atom_modify map array
-boundary p p p
+boundary p p f
 comm_modify vel yes
-region box block 0 6e-3 0 6e-3 0 24e-3 units box
-create_box 1 box
+region box block 0 6e-3 0 6e-3 -4.5e-3 30e-3 units box
+create_box 2 box
 lattice sc 1e-3 origin 0.5 0.5 0.5
-create_atoms 1 box
+region fl block 0 6e-3 0 6e-3 0 20e-3 units box
+region wb block 0 6e-3 0 6e-3 -4e-3 0 units box
+create_atoms 1 region fl
+create_atoms 2 region wb
 group fluid type 1
-set group fluid diameter 1e-4
-set group fluid mass 1e-6
-velocity fluid set 0 0 0.3
-pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 1e-3 property none
-pair_coeff * * fluid
+set group all diameter 1e-4
+set group all mass 1e-6
+
+pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 1e-3 property none wall extrapolate
+pair_coeff * * fluid boundary
 neighbor 3e-4 bin
 fix nf fluid nve
 fix open fluid sph/open plane z 14e-3 side above pressure ${P} buffer 4e-3 every 10
@@ -85,14 +88,15 @@ timestep 2e-5
 """
 
 
-def _stream(tmp_path, nprocs=1, steps=600, P=10000.0, extra=""):
+def _stream(tmp_path, nprocs=1, steps=600, P=7000.0, extra=""):
+    tmp_path.mkdir(parents=True, exist_ok=True)
     log = run_lmp(STREAM + extra + f"run {steps}\n", tmp_path, nprocs, variables={"P": P})
     return [r for r in parse_thermo(log) if "f_open[1]" in r]
 
 
 def test_open_mass_balance_outputs_and_buffer_pressure(tmp_path):
-    """A periodic fluid block streaming up at 0.3 m/s through the plane z = 14 mm (buffer 4 mm,
-    pressure 1e4 Pa): particles beyond the buffer are deleted (every 10 steps) and counted;
+    """A fluid block over a wall, streaming up at 0.3 m/s through the plane z = 14 mm (buffer 4 mm,
+    pressure pback = B = rho0 c0^2/7): particles beyond the buffer are deleted (every 10 steps) and counted;
     fluid inside + expelled = initial mass to round-off; the count of particles out equals the
     drop of the atom count; every particle above the plane has the pressure P exactly;
     f_open = f_open[1]."""
@@ -127,7 +131,8 @@ def test_open_restart_in_the_middle(tmp_path):
     (mass and particles out) continue from their values, and the run matches the
     uninterrupted one."""
     full = _stream(tmp_path / "full", 1, steps=600)
-    run_lmp(STREAM + "run 300\nwrite_restart mid.restart\n", tmp_path / "r", 1, variables={"P": 1e4})
+    (tmp_path / "r").mkdir()
+    run_lmp(STREAM + "run 300\nwrite_restart mid.restart\n", tmp_path / "r", 1, variables={"P": 7000.0})
     cont = r"""
 read_restart mid.restart
 comm_modify vel yes
@@ -142,7 +147,7 @@ thermo 50
 timestep 2e-5
 run 300
 """
-    log = run_lmp(cont, tmp_path / "r", 1, variables={"P": 1e4})
+    log = run_lmp(cont, tmp_path / "r", 1, variables={"P": 7000.0})
     rows = [r for r in parse_thermo(log) if "f_open[1]" in r]
     ref = {r["Step"]: r for r in full}
     assert rows[0]["Step"] == 300
