@@ -206,7 +206,7 @@ run {steps}
     return dict(K=K, q=q, drag_over_body=rows[-1]["f_drag[3]"] / fb, wall_s=t, n=g["n"])
 
 
-CONS = r"""
+CONS_SETUP = r"""
 variable zp equal {zp}
 lattice sc {dx} origin 0.5 0.5 0.5
 region fl block 0 {L} 0 {L} 0 {zf} units box
@@ -221,9 +221,11 @@ set type 1 mass $({rho0}*{dx}^3)
 set type 2 mass $({rho0}*{dx}^3)
 {sph}
 set_sph all saturate boundary $({dx}^3)
+"""
+CONS_FIXES = r"""
 fix drag grains sph/drag property none
 fix floor grains wall/clump kn {kn} kt {kn} mu 0.5 zplane 0 NULL property none
-variable F equal {F0}
+variable F equal {F}
 variable nF equal -v_F
 fix load top addforce 0 0 v_nF
 fix ng grains nve/clump damp {damp} property none
@@ -240,19 +242,34 @@ thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3]
 thermo_modify format float %.15g
 thermo {every}
 timestep {dt}
-run {nsettle}
-variable z0 equal $(c_zt:%.15g)
+"""
+CONS_LOAD = r"""
 variable ztr equal v_z0-c_zt
 thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3] v_ztr
 thermo_modify format float %.15g
+variable F equal {F1}
+"""
+CONS = CONS_SETUP + CONS_FIXES + r"""
+run {nsettle}
+variable z0 equal $(c_zt:%.15g)
+print "Z0 $(c_zt:%.17g)"
 reset_timestep 0
 variable pe atom d_demsph_pf-{pback}
 compute ch fluid chunk/atom bin/1d z 0 {dz} bound z 0 {H} units box
 fix prof fluid ave/chunk 1 1 {pevery} ch v_pe file prof.txt
-variable F equal {F0}+({F1}-{F0})*((step<{nramp})*step/{nramp}+(step>={nramp}))
+""" + CONS_LOAD + r"""
 {mid}
 run {nrun}
 {tail}
+"""
+RESTART2 = r"""
+read_restart mid.restart
+comm_modify vel yes
+{sph}
+""" + CONS_FIXES + r"""
+variable z0 equal {z0}
+""" + CONS_LOAD + r"""
+run {nrun}
 """
 
 
@@ -270,18 +287,31 @@ def consolidation(nc, nrun=None, nprocs=1, every=50, nsettle=600, mid="", tail="
         nrun = 2400
     inp = HEAD.format(zb="f", L=L, zlo=-2 * h - 0.2 * dx, zhi=zp + T + 4 * h)
     inp += GRAINS.format(a=g["a"], z0=g["z0"], L=L, nl=NL, D=D, rhos=RHO_S, zmon=g["zmon"])
-    inp += CONS.format(zp=zp, dx=dx, L=L, T=T, zf=zf, rho0=RHO0,
-                       sph=SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=pback, kn=KN, dx=dx),
-                       h=h, kn=KN, F0=g["F0"], F1=g["F0"] + DSIG * g["a"]**2, pback=pback, zb=2 * g["a"],
-                       every=every, dt=DT, nsettle=nsettle, nrun=nrun, dz=H / 6, H=H,
-                       pevery=every * 5, mid=mid, tail=tail, damp=damp, nramp=nramp)
+    F1 = "{}+({}-{})*((step<{n})*step/{n}+(step>={n}))".format(g["F0"], g["F0"] + DSIG * g["a"]**2,
+                                                               g["F0"], n=nramp)
+    kw = dict(zp=zp, dx=dx, L=L, T=T, zf=zf, rho0=RHO0, h=h, kn=KN, F=g["F0"], F1=F1,
+              sph=SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=pback, kn=KN, dx=dx),
+              pback=pback, zb=2 * g["a"], every=every, dt=DT, nsettle=nsettle, nrun=nrun,
+              dz=H / 6, H=H, pevery=every * 5, mid=mid, tail=tail, damp=damp)
+    inp = inp + CONS.format(**kw)
     wd = keep or tempfile.mkdtemp()
+    Path(wd).mkdir(parents=True, exist_ok=True)
     log, t = _run(inp, wd, nprocs)
     rows = _rows(log)
     cons = [r for r in rows if "v_ztr" in r]
     prof = Path(wd, "prof.txt").read_text() if Path(wd, "prof.txt").exists() else ""
-    return dict(rows=rows, cons=cons, wall_s=t, dx=dx, h=h, nramp=nramp, zb=2 * g["a"], prof=prof, log=log,
+    z0 = float(next(l.split()[1] for l in log.splitlines() if l.startswith("Z0")))
+    kw["F"] = F1
+    kw["z0"] = repr(z0)
+    return dict(rows=rows, cons=cons, wall_s=t, dx=dx, h=h, nramp=nramp, kw=kw, z0=z0, wd=wd, zb=2 * g["a"], prof=prof, log=log,
                 g=g, inp=inp)
+
+
+def restart_continuation(res, nrun, nprocs=1):
+    """Continue a consolidation run that ended with write_restart mid.restart (tail=...)."""
+    kw = dict(res["kw"], nrun=nrun)
+    log, t = _run(RESTART2.format(**kw), res["wd"], nprocs)
+    return [r for r in _rows(log) if "v_ztr" in r]
 
 
 def series_u(z, t, H, cv, u0, nterm=200):

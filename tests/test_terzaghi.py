@@ -160,42 +160,30 @@ run 300
 
 
 def test_terzaghi_restart_in_the_middle_of_consolidation(tmp_path):
-    """The consolidation column (nc = 4) restarted after 300 of 600 loading steps continues
-    as the uninterrupted run: base pore pressure and settlement (v_ztr from the reference
-    z0 kept by the input) agree to 1e-6 of u0 and of the final settlement."""
+    """The consolidation column (nc = 4) restarted after 300 of 600 loading steps (T_v 0.24
+    of 0.48): the continuation equals "run 300; run 300" in one input to round-off (base
+    pore pressure, settlement, fluid mass, mass expelled; the grain contact histories, the
+    wall's and fix sph/open's state come from the restart file), and both stay within 1e-5
+    of u0 and of the final settlement of the uninterrupted "run 600".  (The set-up of a new
+    run rebuilds the neighbour lists, which reorders the sums; the sign(v) of the grains'
+    local damping then amplifies the round-off: measured 5e-6 u0 after 50 steps.)"""
     full = terzaghi.consolidation(4, nrun=600, keep=str(tmp_path / "full"))
+    split = terzaghi.consolidation(4, nrun=300, keep=str(tmp_path / "split"), tail="run 300\n")
     half = terzaghi.consolidation(4, nrun=300, keep=str(tmp_path / "half"),
                                   tail="write_restart mid.restart\n")
-    inp = half["inp"]
-    # the continuation: the same styles and fixes after read_restart (pair settings, atoms,
-    # types, groups and the fix sph/open totals come from the file)
-    lines = inp.splitlines()
-    k0 = next(i for i, l in enumerate(lines) if l.startswith("fix drag"))
-    k1 = next(i for i, l in enumerate(lines) if l.startswith("run "))
-    cont = ["read_restart mid.restart", "comm_modify vel yes"]
-    cont += [l for l in lines if l.startswith(("neighbor", "neigh_modify"))]
-    cont += [l for l in lines if l.startswith("pair_coeff")]
-    z0 = half["cons"][0]["c_zt"] + 0.0
-    body = lines[k0:k1]
-    body = [l for l in body if not l.startswith(("run", "reset_timestep", "variable z0"))]
-    cont += body
-    cont = "\n".join(cont).replace("variable F equal", "variable F equal", 1)
-    cont = cont.replace("thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3]\n", "")
-    cont += f"\nvariable z0 equal {half['rows'][0]['c_zt'] if False else 0}\n"
-    # z0 of the reference run: the value printed before loading
-    z0 = next(r["c_zt"] for r in full["rows"] if "v_ztr" in r and r["Step"] == 0)
-    cont += f"variable z0 equal {z0!r}\nvariable ztr equal v_z0-c_zt\n"
-    cont += "thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3] v_ztr\n"
-    cont += "thermo_modify format float %.15g\nrun 300\n"
-    log = run_lmp(cont, tmp_path / "half", 1)
-    rows = [r for r in parse_thermo(log) if "v_ztr" in r]
+    assert half["z0"] == full["z0"] == split["z0"]
+    rows = terzaghi.restart_continuation(half, 300)
     ref = {r["Step"]: r for r in full["cons"]}
-    assert rows[0]["Step"] == 300
-    S_inf = 0.36e-3
+    spl = {r["Step"]: r for r in split["cons"]}
+    assert rows[0]["Step"] == 300 and rows[-1]["Step"] == 600
+    u0, S_inf = 1603.5, 0.361e-3
     for r in rows:
-        q = ref[r["Step"]]
-        assert r["v_ubase"] == pytest.approx(q["v_ubase"], abs=1e-6 * 1600)
-        assert r["v_ztr"] == pytest.approx(q["v_ztr"], abs=1e-6 * S_inf)
+        q, p = ref[r["Step"]], spl[r["Step"]]
+        assert r["v_ubase"] == pytest.approx(p["v_ubase"], abs=1e-9 * u0)
+        assert r["v_ztr"] == pytest.approx(p["v_ztr"], abs=1e-9 * S_inf)
+        assert r["c_mf"] + r["f_open[1]"] == pytest.approx(p["c_mf"] + p["f_open[1]"], rel=1e-14)
+        assert r["v_ubase"] == pytest.approx(q["v_ubase"], abs=1e-5 * u0)
+        assert r["v_ztr"] == pytest.approx(q["v_ztr"], abs=1e-5 * S_inf)
 
 
 # ------------------------------------------------------------------ bad inputs

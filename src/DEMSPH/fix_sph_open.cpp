@@ -70,6 +70,7 @@ FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   n_buf = m_buf = 0.0;
   vlayer[0] = vlayer[1] = vlayer[2] = 0.0;
   role = nullptr;
+  setting_up = 0;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -220,9 +221,14 @@ void FixSPHOpen::pre_force(int)
   mark();
 }
 
-void FixSPHOpen::setup(int vflag)
+// set-up of a run: forces of the buffer cleared, velocities kept (they were set in the last
+// step of the run before, or read from the restart file), so that "run N" equals
+// "run N/2; run N/2" and a restart
+void FixSPHOpen::setup(int)
 {
-  post_force(vflag);
+  setting_up = 1;
+  post_force(0);
+  setting_up = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -289,7 +295,7 @@ void FixSPHOpen::post_force(int)
     if (velmode != VEL_LINEAR) slope[0] = slope[1] = slope[2] = 0.0;
     if (velmode == VEL_EXTRAPOLATE) vlayer[dim] += sign * (pplane - pset) / (rho0 * c0);
   }
-  const int setv = (velmode != VEL_FREE) && all[0] > 0.0;
+  const int setv = (velmode != VEL_FREE) && all[0] > 0.0 && !setting_up;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;

@@ -52,6 +52,7 @@ class FixSPHOpen : public Fix {
   double n_out;       // cumulative number of deleted particles
   double n_buf, m_buf, vlayer[3];    // present buffer count, mass; layer mean velocity
   const int *role;
+  int setting_up;     // 1 in setup(): velocities are not reassigned
 
   enum { VEL_EXTRAPOLATE = 0, VEL_LINEAR = 1, VEL_FREE = 2 };
   double outside(const double *x) const { return sign * (x[dim] - pos); }
