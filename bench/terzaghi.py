@@ -50,7 +50,8 @@ NL = 12
 NP = 3          # grain layers above the drained plane (the porous platen)
 SIG0 = 1000.0
 DSIG = 2000.0
-HDX = 2.0       # h / dx (the resolution study refines dx and h together)
+H_SPH = 6e-3    # smoothing length, fixed (1.33 D): the resolution study refines dx at fixed h
+HDX = None      # or h = HDX dx (refining h with dx, h -> D: see doc/terzaghi.rst)
 RHO0 = 1000.0
 C0 = 20.0
 MU = 0.32
@@ -171,7 +172,7 @@ def darcy(nc, b=1.0, steps=600, nprocs=1):
     K = k / gamma_w = q / (rho0 b)."""
     g = geometry()
     L, dx = g["L"], g["L"] / nc
-    h = HDX * dx
+    h = HDX * dx if HDX else H_SPH
     inp = HEAD.format(zb="p", L=L, zlo=0, zhi=L)
     inp += GRAINS.format(a=g["a"], z0=0.5 * g["a"], L=L, nl=NCOL, D=D, rhos=RHO_S, zmon=-1)
     inp += f"""
@@ -278,7 +279,7 @@ def consolidation(nc, nrun=None, nprocs=1, every=50, nsettle=600, mid="", tail="
     g = geometry()
     L, H = g["L"], g["H"]
     dx = L / nc
-    h = HDX * dx
+    h = HDX * dx if HDX else H_SPH
     zp = H
     zf = g["ztop"] + h               # fluid up to h above the grains
     T = zf - zp + 2 * h              # buffer: all the fluid above the plane
@@ -398,7 +399,7 @@ def write_results(oed, lines):
            f"(a = {g['a']*1e3:.5f} mm, n = {g['n']:.4f}); drained plane at H = {g['H']*1e3:.3f} mm "
            f"({NL - NP} layers below it, {NP} above: the porous platen), kn = {KN:g} N/m, "
            f"sigma0 = {SIG0:g} Pa, dsigma = {DSIG:g} Pa (ramped over {NRAMP} steps), Cundall damping {DAMP}; "
-           f"SPH h = {HDX:g} dx, c0 = {C0:g} m/s "
+           f"SPH h = {H_SPH*1e3 if not HDX else HDX} {'mm' if not HDX else 'dx'}, c0 = {C0:g} m/s "
            f"(K_f = {Kf:.3g} Pa, n/K_f = {g['n']/Kf:.4g} 1/Pa), mu = {MU} Pa s (x{MU/1e-3:.0f} water), "
            f"dt = {DT:g} s.", "",
            f"Drained oedometric step (dry, damped) of the layer below the plane: settlement {oed['S']:.6e} m "

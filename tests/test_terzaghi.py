@@ -186,6 +186,23 @@ def test_terzaghi_restart_in_the_middle_of_consolidation(tmp_path):
         assert r["v_ztr"] == pytest.approx(q["v_ztr"], abs=1e-5 * S_inf)
 
 
+def test_terzaghi_two_ranks(tmp_path):
+    """The consolidation column (nc = 4, 300 loading steps) on 1 and 2 ranks: the base pore
+    pressure and the settlement agree within 1e-5 of u0 and of the final settlement (the
+    summation order differs; see the restart test for the amplification), the fluid mass
+    balance is exact on both."""
+    r1 = terzaghi.consolidation(4, nrun=300, keep=str(tmp_path / "one"))
+    r2 = terzaghi.consolidation(4, nrun=300, keep=str(tmp_path / "two"), nprocs=2)
+    u0, S_inf = 1603.5, 0.361e-3
+    a = {r["Step"]: r for r in r1["cons"]}
+    assert len(r2["cons"]) == len(r1["cons"])
+    for r in r2["cons"]:
+        q = a[r["Step"]]
+        assert r["v_ubase"] == pytest.approx(q["v_ubase"], abs=1e-5 * u0)
+        assert r["v_ztr"] == pytest.approx(q["v_ztr"], abs=1e-5 * S_inf)
+        assert r["c_mf"] + r["f_open[1]"] == pytest.approx(q["c_mf"] + q["f_open[1]"], rel=1e-13)
+
+
 # ------------------------------------------------------------------ bad inputs
 
 BASE = r"""
