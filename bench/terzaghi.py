@@ -246,7 +246,7 @@ timestep {dt}
 """
 CONS_LOAD = r"""
 variable ztr equal v_z0-c_zt
-thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3] v_ztr
+thermo_style custom step c_zt v_ubase c_mf f_open[1] f_open[2] f_open[3] v_ztr f_open[6]
 thermo_modify format float %.15g
 variable F equal {F1}
 """
