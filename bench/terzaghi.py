@@ -158,10 +158,21 @@ region box block 0 {L} 0 {L} {zlo} {zhi} units box
 create_box 3 box
 """
 
+# fixed grains of type 4 continuing the lattice below the bottom wall (no contacts, no drag,
+# not integrated): the porosity of the fluid next to the wall is then the column's (else the
+# kernel reaches into a grain-free zone there, which stores fluid without a skeleton)
+IMAGE_GRAINS = r"""
+region gimg block 0 {L} 0 {L} {zlo} 0 units box
+create_atoms 4 region gimg
+set type 4 diameter {D}
+set type 4 density {rhos}
+"""
+IMAGE = False   # True: see bench/RESULTS_terzaghi.md, notes
+
 SPH = r"""
 pair_style hybrid/overlay granular/clump property none sph/porous h {h} rho0 {rho0} c0 {c0} mu {mu} wall extrapolate gravity 0 0 0 pback {pback} property none
 pair_coeff 3 3 granular/clump kn {kn} kt {kn} mu 0.5
-pair_coeff * * sph/porous fluid boundary solid
+pair_coeff * * sph/porous {roles}
 neighbor $(0.15*{dx}) bin
 neigh_modify delay 0 every 1 check yes
 """
@@ -181,7 +192,8 @@ create_atoms 1 box
 group fluid type 1
 set group fluid diameter 1e-4
 set group fluid mass $({RHO0}*{dx}^3)
-""" + SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=RHO0 * C0**2 / 7, kn=KN, dx=dx) + f"""
+""" + SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=RHO0 * C0**2 / 7, kn=KN, dx=dx,
+                 roles="fluid boundary solid") + f"""
 set_sph fluid saturate density {RHO0}
 fix drag grains sph/drag property none
 fix g fluid gravity {b} vector 0 0 1
@@ -208,6 +220,7 @@ run {steps}
 
 
 CONS_SETUP = r"""
+{image}
 variable zp equal {zp}
 lattice sc {dx} origin 0.5 0.5 0.5
 region fl block 0 {L} 0 {L} 0 {zf} units box
@@ -275,7 +288,7 @@ run {nrun}
 
 
 def consolidation(nc, nrun=None, nprocs=1, every=50, nsettle=600, mid="", tail="", keep=None, damp=DAMP,
-                  nramp=NRAMP):
+                  nramp=NRAMP, image=IMAGE):
     g = geometry()
     L, H = g["L"], g["H"]
     dx = L / nc
@@ -286,14 +299,17 @@ def consolidation(nc, nrun=None, nprocs=1, every=50, nsettle=600, mid="", tail="
     pback = RHO0 * C0**2 / 7
     if nrun is None:
         nrun = 2400
-    inp = HEAD.format(zb="f", L=L, zlo=-2 * h - 0.2 * dx, zhi=zp + T + 4 * h)
+    inp = HEAD.format(zb="f", L=L, zlo=-2 * h - 0.2 * dx, zhi=zp + T + 4 * h).replace(
+        "create_box 3 box", "create_box 4 box")
     inp += GRAINS.format(a=g["a"], z0=g["z0"], L=L, nl=NL, D=D, rhos=RHO_S, zmon=g["zmon"])
     F1 = "{}+({}-{})*((step<{n})*step/{n}+(step>={n}))".format(g["F0"], g["F0"] + DSIG * g["a"]**2,
                                                                g["F0"], n=nramp)
     kw = dict(zp=zp, dx=dx, L=L, T=T, zf=zf, rho0=RHO0, h=h, kn=KN, F=g["F0"], F1=F1,
-              sph=SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=pback, kn=KN, dx=dx),
+              sph=SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=pback, kn=KN, dx=dx,
+                             roles="fluid boundary solid solid"),
               pback=pback, zb=2 * g["a"], every=every, dt=DT, nsettle=nsettle, nrun=nrun,
-              dz=H / 6, H=H, pevery=every * 5, mid=mid, tail=tail, damp=damp)
+              dz=H / 6, H=H, pevery=every * 5, mid=mid, tail=tail, damp=damp,
+              image=IMAGE_GRAINS.format(zlo=-2 * h - 0.1 * dx, D=D, rhos=RHO_S, L=L) if image else "")
     inp = inp + CONS.format(**kw)
     wd = keep or tempfile.mkdtemp()
     Path(wd).mkdir(parents=True, exist_ok=True)

@@ -186,7 +186,7 @@ void FixSPHOpen::init()
   for (int i = 0; i < modify->nfix; i++)
     if (modify->fix[i] == this) me = i;
   for (int i = me + 1; i < modify->nfix; i++)
-    if (modify->fmask[i] & POST_FORCE && comm->me == 0)
+    if ((modify->fmask[i] & POST_FORCE) && comm->me == 0)
       error->warning(FLERR, "fix sph/open {}: fix {} is defined after it and adds forces in "
                      "post_force, also on the buffer particles", id, modify->fix[i]->id);
 }
