@@ -245,3 +245,12 @@ def test_bad_inputs(tmp_path, cmd, msg):
     with pytest.raises(RuntimeError) as e:
         run_lmp(text, tmp_path, 1)
     assert msg in str(e.value)
+
+
+def test_warns_about_a_force_fix_defined_after_it(tmp_path):
+    """The buffer's forces are cleared in post_force: a force fix defined after fix sph/open
+    would act on the buffer particles again, which the fix says at init."""
+    text = BASE + PAIR + ("fix nf fluid nve\nfix o fluid sph/open plane z 6e-3 side above pressure 14285.7\n"
+                          "fix g fluid addforce 0 0 1e-6\ntimestep 1e-5\nrun 2\n")
+    log = run_lmp(text, tmp_path, 1)
+    assert "fix sph/open o: fix g is defined after it" in log
