@@ -254,3 +254,50 @@ def test_warns_about_a_force_fix_defined_after_it(tmp_path):
                           "fix g fluid addforce 0 0 1e-6\ntimestep 1e-5\nrun 2\n")
     log = run_lmp(text, tmp_path, 1)
     assert "fix sph/open o: fix g is defined after it" in log
+
+
+THROUGH = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+region box block 0 6e-3 0 6e-3 -8e-3 28e-3 units box
+create_box 1 box
+lattice sc 1e-3 origin 0.5 0.5 0.5
+region fl block 0 6e-3 0 6e-3 -2e-3 22e-3 units box
+create_atoms 1 region fl
+group fluid type 1
+set group all diameter 1e-4
+set group all mass 1e-6
+pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 1e-3 property none
+pair_coeff * * fluid
+neighbor 3e-4 bin
+fix nf fluid nve
+fix top fluid sph/open plane z 18e-3 side above pressure $(v_pb+500) buffer 4e-3 inflow 1e-3 every 10
+fix bot fluid sph/open plane z 2e-3 side below pressure $(v_pb-500) buffer 4e-3 every 10
+variable ma atom mass
+compute mf fluid reduce sum v_ma
+thermo_style custom step atoms c_mf f_top[7] f_top[8] f_top[3] f_bot[1] f_bot[2] f_top[5]
+thermo_modify format float %.17g lost error
+thermo 50
+timestep 2e-5
+"""
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_inflow_through_flow_between_two_open_planes(tmp_path, nprocs):
+    """Fluid between two open planes, 500 Pa above pback at the top (inflow: the buffer moves
+    in and is refilled with layers of spacing 1 mm at its outer edge) and 500 Pa below at the
+    bottom (outflow): fluid inside + expelled - created = initial mass to round-off, the top
+    buffer stays filled (at least 3 of its 4 layers), particles are created and deleted, on
+    1 and 2 ranks alike."""
+    log = run_lmp(THROUGH + "run 600\n", tmp_path, nprocs, variables={"pb": 1e5 / 7})
+    rows = [r for r in parse_thermo(log) if "f_top[7]" in r]
+    m0 = rows[0]["c_mf"]
+    for r in rows:
+        assert r["c_mf"] + r["f_bot[1]"] - r["f_top[7]"] == pytest.approx(m0, rel=1e-13)
+        assert r["f_top[3]"] >= 3 * 36
+    assert rows[-1]["f_top[8]"] >= 2 * 36 and rows[-1]["f_bot[2]"] >= 2 * 36
+    assert rows[-1]["f_top[5]"] < 0          # the buffer moves inward
+    print(rows[-1])

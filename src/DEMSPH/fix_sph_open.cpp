@@ -44,10 +44,11 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 static const char *OPEN_FIX = "DEMSPH_SPH_OPEN";
+static constexpr double BIG_D = 1.0e300;
 
 /* ----------------------------------------------------------------------
    fix ID group sph/open plane x|y|z POS side above|below pressure P
-       [buffer T] [velocity extrapolate|free] [layer L] [every N]
+       [buffer T] [velocity extrapolate|linear|free] [layer L] [inflow DX] [every N]
 ------------------------------------------------------------------------- */
 
 FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
@@ -62,6 +63,8 @@ FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   layer = -1.0;
   velmode = VEL_EXTRAPOLATE;
   every = 0;
+  inflow = 0.0;
+  mass_in = n_in = 0.0;
   h = 0.0;
   idx_open = idx_popen = idx_pf = -1;
   rho0 = c0 = 0.0;
@@ -106,6 +109,9 @@ FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
       else if (strcmp(val, "linear") == 0) velmode = VEL_LINEAR;
       else if (strcmp(val, "free") == 0) velmode = VEL_FREE;
       else error->all(FLERR, "Illegal fix sph/open velocity {}: must be extrapolate, linear or free", val);
+    } else if (strcmp(kw, "inflow") == 0) {
+      inflow = utils::numeric(FLERR, val, false, lmp);
+      if (inflow <= 0.0) error->all(FLERR, "Illegal fix sph/open inflow {}: must be > 0 (the layer spacing)", val);
     } else if (strcmp(kw, "every") == 0) {
       every = utils::inumeric(FLERR, val, false, lmp);
       if (every < 0) error->all(FLERR, "Illegal fix sph/open every {}: must be >= 0", val);
@@ -116,11 +122,13 @@ FixSPHOpen::FixSPHOpen(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   if (dim < 0) error->all(FLERR, "fix sph/open: missing plane x|y|z POS");
   if (!sign) error->all(FLERR, "fix sph/open: missing side above|below");
   if (!pset_given) error->all(FLERR, "fix sph/open: missing pressure P");
+  if (inflow > 0.0 && velmode != VEL_EXTRAPOLATE)
+    error->all(FLERR, "fix sph/open inflow needs velocity extrapolate (a buffer moving as one)");
   if (!atom->rmass_flag) error->all(FLERR, "fix sph/open requires per-atom masses (atom_style sphere)");
 
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 6;
+  size_vector = 8;
   global_freq = 1;
   extscalar = 0;
   extvector = 0;
@@ -186,7 +194,8 @@ void FixSPHOpen::init()
   for (int i = 0; i < modify->nfix; i++)
     if (modify->fix[i] == this) me = i;
   for (int i = me + 1; i < modify->nfix; i++)
-    if ((modify->fmask[i] & POST_FORCE) && comm->me == 0)
+    if ((modify->fmask[i] & POST_FORCE) && strcmp(modify->fix[i]->style, "sph/open") != 0 &&
+        comm->me == 0)
       error->warning(FLERR, "fix sph/open {}: fix {} is defined after it and adds forces in "
                      "post_force, also on the buffer particles", id, modify->fix[i]->id);
 }
@@ -344,6 +353,52 @@ void FixSPHOpen::pre_exchange()
       atom->map_set();
     }
   }
+  if (inflow > 0.0) refill();
+}
+
+/* ----------------------------------------------------------------------
+   inflow: while the buffer's outermost layer is a spacing or more inside its outer edge
+   (the buffer moves inward as one), clone that layer a spacing farther out (same lateral
+   positions, mass, velocity and every per-atom property; new atom IDs); the created mass is
+   counted as inflow
+------------------------------------------------------------------------- */
+
+void FixSPHOpen::refill()
+{
+  double mloc = 0.0, nloc = 0.0;
+  for (int pass = 0; pass < 100; pass++) {
+    double dl = -BIG_D, dg;
+    const int nlocal = atom->nlocal;
+    for (int i = 0; i < nlocal; i++)
+      if ((atom->mask[i] & groupbit) && outside(atom->x[i]) > 0.0) dl = MAX(dl, outside(atom->x[i]));
+    MPI_Allreduce(&dl, &dg, 1, MPI_DOUBLE, MPI_MAX, world);
+    if (dg <= 0.0 || thick_used - dg < inflow) break;    // empty buffer, or filled to its edge
+    for (int i = 0; i < nlocal; i++) {
+      if (!(atom->mask[i] & groupbit)) continue;
+      if (outside(atom->x[i]) <= dg - 0.5 * inflow) continue;
+      if (atom->nlocal == atom->nmax) atom->avec->grow(0);
+      const int j = atom->nlocal;
+      atom->avec->copy(i, j, 0);
+      atom->x[j][dim] += sign * inflow;
+      atom->tag[j] = 0;
+      atom->nlocal++;
+      mloc += atom->rmass[j];
+      nloc += 1.0;
+    }
+  }
+  double loc[2] = {mloc, nloc}, all[2];
+  MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_SUM, world);
+  if (all[1] > 0.0) {
+    mass_in += all[0];
+    n_in += all[1];
+    atom->natoms += (bigint) std::llround(all[1]);
+    atom->tag_extend();
+    if (atom->map_style != Atom::MAP_NONE) {
+      atom->nghost = 0;
+      atom->map_init();
+      atom->map_set();
+    }
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -362,6 +417,8 @@ double FixSPHOpen::compute_vector(int n)
     case 3: return m_buf;
     case 4: return vlayer[dim];
     case 5: return pplane;
+    case 6: return mass_in;
+    case 7: return n_in;
   }
   return 0.0;
 }
@@ -370,11 +427,11 @@ double FixSPHOpen::compute_vector(int n)
 
 void FixSPHOpen::write_restart(FILE *fp)
 {
-  double d[2] = {mass_out, n_out};
-  int n = 2 * sizeof(double);
+  double d[4] = {mass_out, n_out, mass_in, n_in};
+  int n = 4 * sizeof(double);
   if (comm->me == 0) {
     fwrite(&n, sizeof(int), 1, fp);
-    fwrite(d, sizeof(double), 2, fp);
+    fwrite(d, sizeof(double), 4, fp);
   }
 }
 
@@ -383,4 +440,6 @@ void FixSPHOpen::restart(char *buf)
   auto *d = (double *) buf;
   mass_out = d[0];
   n_out = d[1];
+  mass_in = d[2];
+  n_in = d[3];
 }

@@ -48,6 +48,8 @@ class FixSPHOpen : public Fix {
   int idx_open, idx_popen, idx_pf;
   double rho0, c0;     // the pair's
   double pplane;      // fluid pressure at the plane (least-squares line of the layer)
+  double inflow;      // > 0: layer spacing of the particles created at the buffer's edge
+  double mass_in, n_in;    // cumulative mass and number created (inflow)
   double mass_out;    // cumulative mass of the deleted particles
   double n_out;       // cumulative number of deleted particles
   double n_buf, m_buf, vlayer[3];    // present buffer count, mass; layer mean velocity
@@ -57,6 +59,7 @@ class FixSPHOpen : public Fix {
   enum { VEL_EXTRAPOLATE = 0, VEL_LINEAR = 1, VEL_FREE = 2 };
   double outside(const double *x) const { return sign * (x[dim] - pos); }
   void mark();
+  void refill();
 };
 
 }    // namespace LAMMPS_NS
