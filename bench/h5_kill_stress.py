@@ -9,7 +9,7 @@ from pathlib import Path
 import h5py
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests"))
-from conftest import clean_mpi_env, lmp_exe
+from conftest import clean_mpi_env, lmp_exe, kill_session
 random.seed(int(sys.argv[2]) if len(sys.argv) > 2 else 1)
 ok = bad = 0; partial = 0; nsn = []
 for trial in range(int(sys.argv[1])):
@@ -18,7 +18,7 @@ for trial in range(int(sys.argv[1])):
                           lmp_exe(), "-in", str(HERE / "in.h5_kill_stress"), "-log", "none", "-screen", "none", "-nocite"],
                          env=clean_mpi_env(), start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     time.sleep(1.5 + random.random() * 2.0)
-    os.killpg(p.pid, signal.SIGKILL); p.wait()
+    kill_session(p.pid); p.wait()   # every rank, not only mpirun
     try:
         with h5py.File("out.h5", "r") as f:
             names = sorted(f["snapshots"])

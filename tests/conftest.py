@@ -5,6 +5,8 @@ LAMMPS_PLUGIN_PATH (set by build/env.sh; tools/run-tests.sh sources it).  Nothin
 skips when the plugin is missing: a missing plugin is a failure.
 """
 import os
+import signal
+import time
 import shutil
 import subprocess
 import sys
@@ -164,3 +166,37 @@ def parse_thermo(log):
             except ValueError:
                 pass
     return rows
+
+
+def kill_session(sid, timeout=30.0):
+    """SIGKILL every process of session sid and wait until none is left.  Open MPI puts
+    each rank in its own process group (same session as mpirun), so killpg(mpirun) alone
+    leaves the ranks writing for a while after the "kill"."""
+    def members():
+        out = []
+        for d in os.listdir("/proc"):
+            if not d.isdigit():
+                continue
+            try:
+                stat = open(f"/proc/{d}/stat").read()
+            except OSError:
+                continue
+            fields = stat[stat.rindex(")") + 2:].split()
+            # fields[0] state, [3] session id
+            if int(fields[3]) == sid and fields[0] != "Z":
+                out.append(int(d))
+        return out
+    t0 = time.time()
+    while True:
+        pids = members()
+        if not pids:
+            return
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        if time.time() - t0 > timeout:
+            raise RuntimeError(f"processes of session {sid} survive SIGKILL: {pids}")
+        time.sleep(0.05)
+

@@ -18,7 +18,7 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest import clean_mpi_env, lmp_exe, new_lammps, run_lmp
+from conftest import clean_mpi_env, kill_session, lmp_exe, new_lammps, run_lmp
 
 SCENE = """
 units           si
@@ -155,7 +155,7 @@ def test_killed_run_leaves_finished_snapshots_readable(tmp_path):
         else:
             pytest.fail("lmp wrote fewer than 6 snapshots in 60 s")
     finally:
-        os.killpg(p.pid, signal.SIGKILL)
+        kill_session(p.pid)     # the ranks first-hand, not only mpirun
         p.wait(timeout=30)
     text = read_text_dump(txt)
     with h5py.File(tmp_path / "out.h5", "r") as f:
