@@ -211,3 +211,46 @@ def test_unintegrated_bodies_are_walls():
     L.command("run 0")
     assert L.extract_fix("DEMSPH_DTGUARD", 0, 0) < 0.999 * with_freeze
     L.close()
+
+
+def test_local_damping_lowers_the_contact_limit_by_sqrt_1_plus_alpha():
+    """Velocity Verlet with Cundall damping alpha is stable only for
+    omega dt < 2/sqrt(1 + alpha) (doc/pair_granular_clump.rst; bisection on the 1-DOF map in
+    tests/cpp): the pair's and the wall's limits with fix nve/clump damp 0.7 are those
+    without damping divided by sqrt(1.7), to round-off, and a body integrated by an
+    undamped fix keeps the undamped limit.  Measured consequence (bench/RESULTS_dt_sweep.md):
+    at 0.63 of the damped limit the quick triaxial specimen's q was 60 % too high."""
+    def limits(damp):
+        L = new_lammps()
+        pile(L, dt=1e-7)
+        L.commands_string(f"unfix nve\nfix nve grains nve/clump damp {damp}\n"
+                          "fix w grains wall/clump kn 5e6 kt 5e6 mu 0.5 zplane -0.02 NULL\n"
+                          "run 0")
+        g = L.extract_fix("DEMSPH_DTGUARD", 0, 0)
+        return g
+    l0, l7, l3 = limits(0.0), limits(0.7), limits(0.3)
+    assert l7 == pytest.approx(l0 / np.sqrt(1.7), rel=1e-12)
+    assert l3 == pytest.approx(l0 / np.sqrt(1.3), rel=1e-12)
+    # a pile step of 0.9 x the undamped limit now stops at the start with damping 0.7,
+    # naming the damping in the message
+    L = new_lammps()
+    pile(L, dt=0.9 * l0)
+    L.commands_string("unfix nve\nfix nve grains nve/clump damp 0.7")
+    with pytest.raises(Exception, match=rf"exceeds the stable limit {l7:.6g} of pair granular/clump"):
+        L.command("run 10")
+
+
+
+def test_wall_limit_reads_the_damping_of_the_integrator():
+    """fix wall/clump binds when the pair's margin is wide (dtsafety 0.99 x 2/sqrt(2 k w)
+    against the wall's 0.5 x 2/sqrt(k w)): its limit with damp 0.7 is the undamped one /
+    sqrt(1.7) to round-off."""
+    def wall_limit(damp):
+        L = new_lammps()
+        pile(L, dt=1e-7, pair="dtsafety 0.99")
+        L.commands_string(f"unfix nve\nfix nve grains nve/clump damp {damp}\n"
+                          "fix w grains wall/clump kn 5e6 kt 5e6 mu 0.5 zplane -0.02 NULL\n"
+                          "run 0")
+        return L.extract_fix("DEMSPH_DTGUARD", 0, 0)
+    w0, w7 = wall_limit(0.0), wall_limit(0.7)
+    assert w7 == pytest.approx(w0 / np.sqrt(1.7), rel=1e-12)

@@ -138,6 +138,16 @@ namespace DEMSPH {
     return (v != 0.0) ? f - d : f;
   }
 
+  // Stable time step of velocity Verlet with Cundall local damping alpha on a spring of
+  // angular frequency omega: omega dt < 2 / sqrt(1 + alpha).  The damped force is
+  // F (1 - alpha) when the body accelerates and F (1 + alpha) when it decelerates; in the
+  // highest (period-2-step) mode every kick decelerates, so the map sees the stiffness
+  // (1 + alpha) k.  Measured on the 1-DOF map (tests/cpp): the threshold is 1.5339 for
+  // alpha 0.7 (2/sqrt(1.7) = 1.5339), 1.7541 for 0.3; beyond it the oscillation grows
+  // (the undamped limit is omega dt < 2).  Near the limit a damped packing does not blow
+  // up but jitters, which stiffens its shear response (bench/RESULTS_dt_sweep.md).
+  inline double damped_step_factor(double alpha) { return 1.0 / std::sqrt(1.0 + alpha); }
+
 }    // namespace DEMSPH
 }    // namespace LAMMPS_NS
 

@@ -116,3 +116,19 @@ void DEMSPH::ClumpGeometry::init(LAMMPS *lmp, bool needed)
     error->all(FLERR, "{}: clump geometry d2_{} needs ghost yes (fix property/atom)", style, name);
   index = idx;
 }
+
+/* ----------------------------------------------------------------------
+   the damped integrators (time_integrate fixes answering Damping::DAMPING_KEY)
+------------------------------------------------------------------------- */
+
+LAMMPS_NS::DEMSPH::Damping LAMMPS_NS::DEMSPH::damping_of_integrators(LAMMPS *lmp)
+{
+  Damping d;
+  for (auto *ifix : lmp->modify->get_fix_list()) {
+    if (!ifix->time_integrate) continue;
+    int dim = 0;
+    auto *alpha = (double *) ifix->extract(Damping::DAMPING_KEY, dim);
+    if (alpha && *alpha > 0.0) d.groups.emplace_back(ifix->groupbit, *alpha);
+  }
+  return d;
+}

@@ -243,7 +243,10 @@ void FixMembrane::init()
 
   // the group must be exactly the grid's atoms
   int nbad = 0, nmem = 0;
-  double rmax = 0.0, mmin = 1.0e300;
+  double rmax = 0.0, mmin = 1.0e300, mdmin = 1.0e300;
+  // Cundall local damping alpha of a node's integrator lowers its stable step by
+  // 1/sqrt(1 + alpha) (DEMSPH::damped_step_factor): the springs' limit uses m / (1 + alpha)
+  const DEMSPH::Damping damping = DEMSPH::damping_of_integrators(lmp);
   for (int i = 0; i < atom->nlocal; i++) {
     const int k = grid_index(atom->tag[i]);
     const bool inmem = atom->mask[i] & groupbit;
@@ -252,6 +255,7 @@ void FixMembrane::init()
       nmem++;
       rmax = MAX(rmax, atom->radius[i]);
       mmin = MIN(mmin, atom->rmass[i]);
+      mdmin = MIN(mdmin, atom->rmass[i] / (1.0 + damping.of(atom->mask[i])));
     } else if (k >= 0)
       nbad++;
   }
@@ -264,17 +268,20 @@ void FixMembrane::init()
     error->all(FLERR, "Fix membrane {}: group {} has {} atoms, the grid {} x {} needs {}", id,
                group->names[igroup], all[1], st.nrow, st.ncol, st.nrow * st.ncol);
   MPI_Allreduce(&rmax, &st.rm, 1, MPI_DOUBLE, MPI_MAX, world);
-  double mall;
+  double mall, mdall;
   MPI_Allreduce(&mmin, &mall, 1, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(&mdmin, &mdall, 1, MPI_DOUBLE, MPI_MIN, world);
 
-  // the spring net: omega_max = 2 sqrt(2 k / m), factor 2 of safety;
-  // the explicit relative dashpot: c dt / m < 2, factor 2 for the mean
-  dt_limit = 0.5 / sqrt(2.0 * kspring / mall);
+  // the spring net: omega_max = 2 sqrt(2 k / m), factor 2 of safety, and the nodes'
+  // Cundall damping (m / (1 + alpha)); the explicit relative dashpot: c dt / m < 2, factor 2
+  dt_limit = 0.5 / sqrt(2.0 * kspring / mdall);
   if (cdamp > 0.0) dt_limit = MIN(dt_limit, 0.5 * mall / cdamp);
   dtlimits.clear();
-  dtlimits.add(dt_limit, fmt::format("membrane springs, min(0.5 / sqrt(2 k / m_min), 0.5 m_min / "
-                                     "damping) with k = {:.6g}, m_min = {:.6g} kg, damping = {:.6g}",
-                                     kspring, mall, cdamp));
+  dtlimits.add(dt_limit, fmt::format("membrane springs, min(0.5 / sqrt(2 k (1 + alpha) / m_min), "
+                                     "0.5 m_min / damping) with k = {:.6g}, m_min = {:.6g} kg, "
+                                     "m/(1 + alpha) min = {:.6g} kg (alpha: the nodes' Cundall "
+                                     "damping), damping = {:.6g}",
+                                     kspring, mall, mdall, cdamp));
 }
 
 /* ---------------------------------------------------------------------- */

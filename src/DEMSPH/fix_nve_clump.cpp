@@ -16,6 +16,8 @@
 
 #include "fix_nve_clump.h"
 
+#include "demsph_styles.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "demsph_clump.h"
@@ -502,6 +504,7 @@ void *FixNVEClump::extract(const char *str, int &dim)
 {
   dim = 0;
   if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
+  if (strcmp(str, DEMSPH::Damping::DAMPING_KEY) == 0) return (void *) &alpha;
   return nullptr;
 }
 

@@ -16,6 +16,8 @@
 
 #include "fix_wall_clump.h"
 
+#include "demsph_styles.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "demsph_clump.h"
@@ -313,23 +315,32 @@ void FixWallClump::init()
 
   dtlimits.clear();
   const DEMSPH::ClumpView cv = geom.view(atom);
-  double wmax = 0.0;
+  // Cundall local damping alpha of a body's integrator: w (1 + alpha), as in the pair
+  const DEMSPH::Damping damping = DEMSPH::damping_of_integrators(lmp);
+  double wmax = 0.0, amax = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit) || atom->rmass[i] <= 0.0) continue;
     const double r = atom->radius[i], a = cv.half_length(i);
     double ja, jp;
     DEMSPH::clump_inertia_per_mass(r - a, a, ja, jp);
-    const double w = (1.0 + MAX(r * r / jp, (r - a) * (r - a) / ja)) / atom->rmass[i];
-    wmax = MAX(wmax, w);
+    const double alpha = damping.of(atom->mask[i]);
+    const double w = (1.0 + MAX(r * r / jp, (r - a) * (r - a) / ja)) / atom->rmass[i] * (1.0 + alpha);
+    if (w > wmax) wmax = w, amax = alpha;
   }
-  double allmax = 0.0;
-  MPI_Allreduce(&wmax, &allmax, 1, MPI_DOUBLE, MPI_MAX, world);
+  struct {
+    double w;
+    int rank;
+  } mine = {wmax, comm->me}, all = {0.0, 0};
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+  const double allmax = all.w;
+  MPI_Bcast(&amax, 1, MPI_DOUBLE, all.rank, world);
   const double k = MAX(coeffs.kn, coeffs.kt);
   if (allmax > 0.0 && k > 0.0)
     dtlimits.add(dtsafety * 2.0 / sqrt(k * allmax),
                  fmt::format("wall contact springs, dtsafety {:.6g} x 2/sqrt(k w_max) with k = {:.6g}, "
-                             "w_max = 1/m + r^2/I of the most agile body = {:.6g}",
-                             dtsafety, k, allmax));
+                             "w_max = (1/m + r^2/I)(1 + alpha) of the most agile body = {:.6g} (its "
+                             "Cundall damping alpha = {:.3g})",
+                             dtsafety, k, allmax, amax));
 }
 
 void FixWallClump::setup(int vflag)

@@ -15,6 +15,7 @@
 #include "comm.h"
 #include "demsph_clump.h"
 #include "demsph_material.h"
+#include "demsph_styles.h"
 #include "domain.h"
 #include "error.h"
 #include "fix.h"
@@ -624,6 +625,8 @@ double PairGranularClump::init_one(int i, int j)
    oscillator of frequency sqrt(k (w_i + w_j)), and velocity Verlet is stable for
    dt < dt_crit = 2 / sqrt(k_max (w_i + w_j)); we bound w_i + w_j by 2 w_max.
    A body with z contacts lowers the limit by up to sqrt(z): hence dtsafety (default 0.5).
+   Cundall local damping alpha of the body's integrator multiplies w by (1 + alpha) (the
+   damped Verlet limit, DEMSPH::damped_step_factor).
    Bodies that no time-integrating fix moves (and frozen ones) are walls: w = 0.
 ------------------------------------------------------------------------- */
 
@@ -637,7 +640,11 @@ void PairGranularClump::timestep_limit()
   for (const auto &ifix : modify->get_fix_list())
     if (ifix->time_integrate) moving_bits |= ifix->groupbit;
   if (!moving_bits) moving_bits = ~0;
+  // Cundall local damping alpha of a body's integrator lowers its stable step by
+  // 1/sqrt(1 + alpha) (DEMSPH::damped_step_factor): folded into w as w (1 + alpha)
+  const DEMSPH::Damping damping = DEMSPH::damping_of_integrators(lmp);
   double **cl = geom.view(atom).cl;
+  double amax = 0.0;    // the damping of the most agile (damped) body
   for (int i = 0; i < atom->nlocal; i++) {
     if ((atom->mask[i] & freeze_group_bit) || atom->rmass[i] <= 0.0) continue;
     if (!(atom->mask[i] & moving_bits)) continue;    // no fix moves it: a wall
@@ -649,11 +656,17 @@ void PairGranularClump::timestep_limit()
     DEMSPH::clump_inertia_per_mass(r - a, a, ja, jp);
     // rotation about a perpendicular axis: lever arm up to r (the tips); about the clump
     // axis: up to the sphere radius r - a
-    const double w = (1.0 + MAX(r * r / jp, (r - a) * (r - a) / ja)) / m;
-    wmax = MAX(wmax, w);
+    const double alpha = damping.of(atom->mask[i]);
+    const double w = (1.0 + MAX(r * r / jp, (r - a) * (r - a) / ja)) / m * (1.0 + alpha);
+    if (w > wmax) wmax = w, amax = alpha;
   }
-  double allmax;
-  MPI_Allreduce(&wmax, &allmax, 1, MPI_DOUBLE, MPI_MAX, world);
+  struct {
+    double w;
+    int rank;
+  } mine = {wmax, comm->me}, all;
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+  const double allmax = all.w;
+  MPI_Bcast(&amax, 1, MPI_DOUBLE, all.rank, world);
   double kmax = 0.0;
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) kmax = MAX(kmax, MAX(coeffs[i][j].kn, coeffs[i][j].kt));
@@ -661,8 +674,9 @@ void PairGranularClump::timestep_limit()
   const double dtcrit = 2.0 / sqrt(2.0 * kmax * allmax);
   dtlimits.add(dtsafety * dtcrit,
                fmt::format("contact springs, dtsafety {:.3g} x 2/sqrt(2 k_max w_max) with k_max = "
-                           "{:.6g}, w_max = 1/m + r^2/I of the most agile body = {:.6g}",
-                           dtsafety, kmax, allmax));
+                           "{:.6g}, w_max = (1/m + r^2/I)(1 + alpha) of the most agile body = "
+                           "{:.6g} (its Cundall damping alpha = {:.3g})",
+                           dtsafety, kmax, allmax, amax));
 }
 
 /* ---------------------------------------------------------------------- */

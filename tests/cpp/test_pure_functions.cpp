@@ -133,6 +133,31 @@ int main()
   check_close("damping, F < 0, v > 0", local_damping(-10.0, 1.0, 0.7), -17.0, 1e-15);
   check_close("damping, v = 0", local_damping(10.0, 0.0, 0.7), 10.0, 0.0);
 
+  // damped Verlet stability: the 1-DOF map of fix nve/clump (kick with the force damped by
+  // the sign of the half-step velocity, drift) on k = m = 1 grows beyond
+  // omega dt = 2 / sqrt(1 + alpha) and decays below it; bisection of the threshold
+  for (double alpha : {0.1, 0.3, 0.7, 0.9}) {
+    auto grows = [alpha](double wdt) {
+      double x = 1.0, v = 0.0;
+      for (int n = 0; n < 4000; n++) {
+        const double f = -x;
+        v += wdt * local_damping(f, v, alpha);
+        x += wdt * v;
+        if (!(std::fabs(x) < 1.0e3)) return true;
+      }
+      return false;
+    };
+    double lo = 1.0, hi = 2.0;
+    for (int it = 0; it < 40; it++) {
+      const double mid = 0.5 * (lo + hi);
+      (grows(mid) ? hi : lo) = mid;
+    }
+    check_close("damped Verlet limit omega dt = 2/sqrt(1+alpha)", lo, 2.0 * damped_step_factor(alpha), 1e-3);
+    if (grows(0.98 * 2.0 * damped_step_factor(alpha)) || !grows(1.02 * 2.0 * damped_step_factor(alpha)))
+      check_close("damped Verlet: stable 2 % below, unstable 2 % above the limit", 1.0, 0.0, 0.0);
+  }
+  check_close("damped step factor, alpha 0", damped_step_factor(0.0), 1.0, 1e-15);
+
   // --- Wendland C2 kernel (eq. 18): normalisation, gradient, compact support
   for (int dim : {2, 3}) {
     WendlandC2 k;
