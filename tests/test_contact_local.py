@@ -160,7 +160,7 @@ compute cc all contact/local/clump
 compute p all pair granular/clump
 thermo_style custom step c_p[1] c_p[2]
 thermo 25
-timestep 2e-6
+timestep 1.5e-6
 dump d all local 25 contacts.dump c_cc[*]
 dump_modify d format float %.17g
 dump a all custom 25 atoms.dump id x y z radius d_clump[1] d_clump[2] d_clump[3] d_clump[4]

@@ -196,7 +196,7 @@ pair_style granular/clump
 pair_coeff * * file khalili2024.demsph grain membrane
 neighbor 0.5e-3 bin
 fix ig grains nve/clump damp 0.7
-timestep 1e-6
+timestep 8e-7
 """
 
 # name -> (preamble, epilogue, what the block may rely on)
@@ -216,7 +216,7 @@ CONTEXTS = {
 set type 2 density 5e5
 fix ig grains nve/clump damp 0.7
 fix im memb nve/clump damp 0.7
-timestep 1e-6
+timestep 8e-7
 run 5""", "header before read_data of data.specimen and sph.data (dx 3.5 mm, 4 layers)"),
     "syntax": (None, None, "a Syntax template: command and style names are checked"),
 }

@@ -42,7 +42,7 @@ fix             integrate all nve/clump damp 0.7
 fix             g all gravity 9.81 vector 0 0 -1
 compute         ke all ke/atom
 variable        h atom z-radius
-timestep        2e-6
+timestep        1.5e-6
 """
 
 KEYS = ("id type x y z vx vy vz fx fy fz omegax omegay omegaz radius mass c_ke v_h "
@@ -88,7 +88,7 @@ def test_round_trip_on_two_ranks_equals_dump_custom(tmp_path):
             n = len(cols["id"])
             assert g.attrs["step"] == step and g.attrs["step"].dtype == np.int64
             assert g.attrs["natoms"] == n and g.attrs["natoms"].dtype == np.int64
-            assert g.attrs["time"] == pytest.approx(step * 2e-6, rel=1e-12)
+            assert g.attrs["time"] == pytest.approx(step * 1.5e-6, rel=1e-12)
             assert g.attrs["time"].dtype == np.float64
             np.testing.assert_array_equal(g.attrs["boxlo"], [0, 0, 0])
             np.testing.assert_array_equal(g.attrs["boxhi"], [0.03, 0.03, 0.06])

@@ -74,7 +74,7 @@ compute cc all contact/local/clump
 variable e equal step*1e-6
 thermo_style custom step v_e
 thermo 10
-timestep 2e-6
+timestep 1.5e-6
 dump d all local 10 contacts.dump c_cc[*]
 dump_modify d format float %.17g
 dump h all h5 10 atoms.h5 id type x y z radius d_clump[1] d_clump[2] d_clump[3] d_clump[4]

@@ -500,6 +500,6 @@ def test_stage_progress_from_the_log(tmp_path):
                    "      2000   0.004   0.049\n")
     assert triaxial.LogWatcher(log, None, print)._step() == 2000
     c = triaxial.load_config(_cfg(tmp_path, "[vars]\nngrow = 4\nncons = 1000\n"))
-    assert triaxial.preparation_steps(c) == 4 * 3000 + 1000 + 10000
+    assert triaxial.preparation_steps(c) == 4 * 4000 + 1000 + 13400
     c = triaxial.load_config(ROOT / "examples" / "triaxial_undrained" / "saturated_coarse.toml")
     assert triaxial.preparation_steps(c) == 10 * 3000 + 30000 + 10000 + 3000

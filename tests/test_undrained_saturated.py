@@ -24,6 +24,9 @@ INPUT = EXAMPLE / "in.triaxial_undrained_saturated"
 # coupling interval is the example's default (every 20); the figures in the docstrings were
 # measured with every 1 unless they say otherwise
 QUICK = {"dx": 5.36e-3, "layers": 3, "aart": 1.0, "pback": 1000}
+# the example's time step (1.5e-6 s since the damped time-step guard; the figures below
+# marked "at 2e-6 s" were measured before): windows are set in time, not in steps
+DT = 1.5e-6
 
 
 @pytest.fixture(scope="module")
@@ -120,23 +123,22 @@ def test_pore_pressure_front_after_the_start_of_loading(cons, tmp_path):
     the loaded run does not load (vshear 0 in both: the difference is 0; checked once)."""
     runs = {}
     for k, v in (("load", 0.05), ("hold", 0.0)):
-        log, out = stage3(cons, tmp_path / k, nsat=500, nload=3000, vshear=v, nprint=20,
-                          nthermo=500, out="front.txt")
+        log, out = stage3(cons, tmp_path / k, nsat=round(1e-3 / DT), nload=round(6e-3 / DT),
+                          vshear=v, nprint=20, nthermo=500, out="front.txt")
         runs[k] = out
     a, b = runs["load"], runs["hold"]
     n = min(len(a), len(b))
     s = np.abs(a[:n, DPTB] - b[:n, DPTB])
-    steps = a[:n, 0] - a[0, 0]
-    np.savetxt(tmp_path / "front_signal.txt", np.column_stack([steps, s]))
-    first = steps <= 2370
+    t = (a[:n, 0] - a[0, 0]) * DT
+    np.savetxt(tmp_path / "front_signal.txt", np.column_stack([t, s]))
+    first = t <= 4.74e-3                 # one crossing H/c0
     k = int(np.argmax(np.where(first, s, -1.0)))
-    after = (steps > steps[k]) & (steps <= steps[k] + 1000)
-    print("front peak", s[k], "Pa at", steps[k], "steps; min after", s[after].min())
+    after = (t > t[k]) & (t <= t[k] + 2e-3)
+    print("front peak", s[k], "Pa at", t[k], "s; min after", s[after].min())
     assert s[k] > 150.0, f"no pressure front: largest |dp| {s[k]:.1f} Pa in the first crossing"
-    assert 200 <= steps[k], f"peak at the start ({steps[k]} steps): not a front"
-    after = (steps > steps[k]) & (steps <= steps[k] + 1000)
+    assert 4e-4 <= t[k], f"peak at the start ({t[k]} s): not a front"
     assert s[after].min() < 0.9 * s[k], \
-        f"no decay after the peak {s[k]:.1f} Pa at {steps[k]}: min {s[after].min():.1f} Pa"
+        f"no decay after the peak {s[k]:.1f} Pa at {t[k]} s: min {s[after].min():.1f} Pa"
 
 
 DRY = r"""
@@ -163,7 +165,7 @@ fix             mb memb membrane grid {nrow} {ncol} {first} axis 0 0 pressure {p
                 kspring 3000 tension 0.1 damping 10 walls bot top
 fix             ig grains nve/clump damp 0.7
 fix             im memb nve/clump damp 0.1
-timestep        2e-6
+timestep        1.5e-6
 variable        ea equal c_tx[3]
 variable        q  equal {q}
 variable        pp equal {pp}
@@ -190,7 +192,7 @@ def test_drained_and_undrained_reach_the_same_stress_ratio(cons, tmp_path):
     info = cons["info"]
     common = dict(H0=f"{info['H0']:.12g}", nrow=info["nrow"], ncol=info["ncol"],
                   first=info["first"], v=0.1)
-    n = int(np.ceil(0.10 * 0.04742 / (0.1 * 2e-6)))
+    n = int(np.ceil(0.10 * 0.04742 / (0.1 * DT)))
     scenes = {
         "drained": DRY.format(servo="", pressure="50e3", q="c_tx[5]-50e3",
                               pp="(c_tx[5]+2*50e3)/3", n=n, **common),

@@ -62,7 +62,7 @@ def test_clump_rests_on_its_spheres_with_overlap_mg_over_kn(axis, nspheres):
         L.command(f"fix w all wall/clump kn {KN} kt {KN} mu 0.5 zplane 0 NULL")
         L.command(f"fix g all gravity {G} vector 0 0 -1")
         L.command("fix nve all nve/clump damp 0.7")
-        L.command("timestep 2e-6")
+        L.command("timestep 1.5e-6")
         L.command("variable z equal z[1]")
         L.command("thermo_style custom step v_z f_w[3] f_w[6] f_w[7]")
         L.command("run 6000")
@@ -96,7 +96,7 @@ def test_wall_gran_sees_the_bounding_sphere_wall_clump_the_spheres():
                           f"{KN} 0 0.5 zplane 0 NULL")
             L.command(f"fix g all gravity {G} vector 0 0 -1")
             L.command("fix nve all nve/clump damp 0.7")
-            L.command("timestep 2e-6")
+            L.command("timestep 1.5e-6")
             L.command("variable z equal z[1]")
             L.command("thermo_style custom step v_z")
             L.command("run 16000")    # falls 0.45 mm at 0.3 g (local damping), settles
@@ -343,10 +343,10 @@ pair_coeff * * kn {KN} kt {KN} mu 0.5
 fix bot all wall/clump kn {KN} kt {KN} mu 0.5 zplane 0 NULL
 fix top all wall/clump kn {KN} kt {KN} mu 0.5 zplane NULL {3 * D + 1e-5} motion servo {P} 0.5 0.05 area {Lx * Lx}
 fix nve all nve/clump damp 0.7
-timestep 1.5e-6
+timestep 1.2e-6
 thermo_style custom step f_top[12] f_top[14] f_top[15] f_top[16] f_bot[7] f_bot[8]
 thermo 500
-run 6000
+run 7500
 """)
         ztop, nc, fn, sig, sig_bot = thermo_of(L, ["f_top[12]", "f_top[14]", "f_top[15]",
                                                   "f_top[16]", "f_bot[8]"])
@@ -421,7 +421,7 @@ fix sides all wall/clump file khalili2024.demsph grain xplane 0 0.0224
 fix sidey all wall/clump kn 5e6 kt 4e6 mu 0.4 yplane 0 0.0224
 fix g all gravity 2000 vector 0.3 -0.3 -1
 fix nve all nve/clump damp 0.7
-timestep 2e-6
+timestep 1.5e-6
 thermo_style custom step f_walls[6] f_sides[6] f_sides[14] f_sidey[6] f_sidey[14]
 thermo 50
 """
@@ -592,7 +592,7 @@ fix nve all nve/integrate
         with pytest.raises(Exception, match="no clump geometry array d2_clump"):
             L.command("run 0")
         L.command("fix w all wall/clump kn 5e8 kt 5e8 mu 0.5 zplane 0 NULL property none")
-        L.command("timestep 2e-6")
+        L.command("timestep 1.5e-6")
         with pytest.raises(Exception, match="wall/clump"):
             L.command("run 0")
         L.command("fix w all wall/clump kn 5e8 kt 5e8 mu 0.5 zplane 0 NULL property none dtcheck warn")
