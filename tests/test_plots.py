@@ -502,4 +502,4 @@ def test_stage_progress_from_the_log(tmp_path):
     c = triaxial.load_config(_cfg(tmp_path, "[vars]\nngrow = 4\nncons = 1000\n"))
     assert triaxial.preparation_steps(c) == 4 * 4000 + 1000 + 13400
     c = triaxial.load_config(ROOT / "examples" / "triaxial_undrained" / "saturated_coarse.toml")
-    assert triaxial.preparation_steps(c) == 10 * 3000 + 30000 + 10000 + 3000
+    assert triaxial.preparation_steps(c) == 10 * 4000 + 40000 + 13400 + 3000

@@ -383,7 +383,7 @@ def test_dense_and_loose_approach_a_common_critical_state(runs):
     halving or doubling the friction, so this test no longer tells those apart (it did at 2e-6
     s, where the jittering grains gave 1.05-1.17 for mu 0.5, 0.91-0.99 for 0.25, 1.44-1.46 for
     1.0, bench/RESULTS_dt_sweep.md); it fails for a contact law with the friction ignored or
-    without the tangential spring (0.53 at 2e-6 s: identical trajectories for mu = 0 and
+    without the tangential spring (0.59 at 1.5e-6 s, 0.53 at 2e-6 s: identical trajectories for mu = 0 and
     kt = 0), and mu >= 2 (no effective Coulomb cap) stops with a membrane node lost at the
     first step of the frictional stage."""
     d, l = bins(eta(runs["dense"]["tx"])), bins(eta(runs["loose"]["tx"]))

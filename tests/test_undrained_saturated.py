@@ -109,8 +109,8 @@ EA, EV, Q, PP, U, DPTB, KEF, PMEAN = 1, 2, 3, 4, 5, 14, 12, 13
 def test_pore_pressure_front_after_the_start_of_loading(cons, tmp_path):
     """The paper's transient phase: right after the top platen starts to move (0.05 m/s), a
     pressure disturbance forms at the top and crosses the specimen (c0 = 10 m/s: one crossing
-    H/c0 = 4.7 ms = 2370 steps; its scale rho0 c0 v = 500 Pa).  Two runs from the same
-    saturated state (500 steps of settling): loaded, and with the platen held (vshear 0), so
+    H/c0 = 4.7 ms = 3160 steps of 1.5e-6 s; its scale rho0 c0 v = 500 Pa).  Two runs from
+    the same saturated state (1 ms of settling): loaded, and with the platen held (vshear 0), so
     that the drift of the fluid (doc/pair_sph_porous.rst, known limitation) cancels; the
     signal is the difference (loaded - held) of the top-minus-bottom EOS pressure on the axis
     (fluid within dx of the axis, top and bottom quarters of the height), every 20 steps.
@@ -118,8 +118,11 @@ def test_pore_pressure_front_after_the_start_of_loading(cons, tmp_path):
     bottom: the dense skeleton dilates at the moving platen first), decays to -218 Pa at
     2200-2300 steps (19 % below the peak), then grows again with the continued loading
     (-293 Pa at 3000 steps); with every 20 (the example's default): peak 276 Pa at 1560
-    steps, then down to 228 Pa (17 %).  Asserted: a peak of at least 150 Pa within the first crossing,
-    not at its start, and a decay of at least 10 % within 1000 steps after it.  Fails when
+    steps, then down to 228 Pa (17 %).  (These figures at 2e-6 s, 500 settling steps; at the
+    example's 1.5e-6 s since the damped time-step guard, 22 Dec 2026, with the same times:
+    peak 662 Pa at 4.56 ms (3040 steps, 0.96 H/c0), then down to 545 Pa, 18 % below, within
+    2 ms.)  Asserted: a peak of at least 150 Pa within the first crossing (4.74 ms), not at
+    its start (0.4 ms), and a decay of at least 10 % within 2 ms after it.  Fails when
     the loaded run does not load (vshear 0 in both: the difference is 0; checked once)."""
     runs = {}
     for k, v in (("load", 0.05), ("hold", 0.0)):
