@@ -330,20 +330,21 @@ def test_plots_summary_on_analytic_curves(tmp_path):
 
 
 def test_plots_of_the_committed_quick_example():
-    """examples/triaxial_undrained/README.md: dense q peak 490 kPa at 5.1 %, stress ratio
-    1.38 at 8-10 %; loose u extreme +17.5 kPa at 3.4 %."""
+    """examples/triaxial_undrained/README.md (the logs at 1.5e-6 s): dense q peak 372 kPa at
+    7.8 %, stress ratio 1.15 at 8-10 %; loose phase transformation (u maximum) 17.3 kPa at
+    4.7 % (at 2e-6 s: 490 kPa at 5.1 %, 1.38, 17.5 kPa at 3.4 %)."""
     d = ROOT / "examples" / "triaxial_undrained"
     rd = plots.Run(d / "dense.txt")
     s = plots.summarize(rd)
-    assert s["peak_q"] == pytest.approx(490e3, rel=2e-3) and s["eps_a_at_peak"] == pytest.approx(0.051, abs=1e-3)
+    assert s["peak_q"] == pytest.approx(371.5e3, rel=2e-3) and s["eps_a_at_peak"] == pytest.approx(0.078, abs=1e-3)
     sel = rd["eps_a"] >= 0.08
     ratio = np.mean(rd["q"][sel] / rd["p_eff"][sel])
     assert s["critical_stress_ratio"] == pytest.approx(ratio, rel=0.02)
-    assert s["critical_stress_ratio"] == pytest.approx(1.38, abs=0.02)
+    assert s["critical_stress_ratio"] == pytest.approx(1.15, abs=0.02)
     assert s["phase_transformation"]["at_start"]             # dense: u falls from the start
     sl = plots.summarize(plots.Run(d / "loose.txt"))
-    assert 0.025 < sl["phase_transformation"]["eps_a"] < 0.04
-    assert 14e3 < sl["phase_transformation"]["u"] < 18e3
+    assert 0.04 < sl["phase_transformation"]["eps_a"] < 0.055
+    assert 15e3 < sl["phase_transformation"]["u"] < 19e3
 
 
 def test_plots_with_snapshots_write_maps_and_phases(tmp_path):
@@ -494,7 +495,7 @@ def test_stage_progress_from_the_log(tmp_path):
     """The heartbeat of stages 1-2: the last thermo step of a LAMMPS log, and the stages'
     total steps from the input's defaults and [vars]."""
     w = triaxial.LogWatcher(ROOT / "examples" / "triaxial_undrained" / "log.dense", None, print)
-    assert w._step() == 70000 + 47424            # the end of the shearing run of that log
+    assert w._step() == 93400 + 62617            # the end of the shearing run of that log
     log = tmp_path / "log.x"
     log.write_text("LAMMPS (4 Feb 2025)\n   Step          Time     v_H\n         0   0   0.05\n"
                    "      2000   0.004   0.049\n")

@@ -133,9 +133,10 @@ namespace DEMSPH {
   // Cundall local non-viscous damping of one component: F - alpha |F| sign(v)
   inline double local_damping(double f, double v, double alpha)
   {
-    // sign(v) |F| as copysign, masked to 0 for v == 0 (compiles to branch-free blends)
+    // sign(v) |F| as copysign, masked to 0 for v == 0 by a multiplication (branch-free: the
+    // sign of v is random, a branch mispredicts); f - d * 0.0 = f exactly
     const double d = alpha * std::copysign(std::fabs(f), v);
-    return (v != 0.0) ? f - d : f;
+    return f - d * (double) (v != 0.0);
   }
 
   // Stable time step of velocity Verlet with Cundall local damping alpha on a spring of

@@ -176,9 +176,11 @@ void FixNVEClump::setup(int)
    set-up force.  A scene without damping allocates nothing.
 ------------------------------------------------------------------------- */
 
+// branch-free (the signs of the velocity components are random: a branch mispredicts half
+// the time); the same values as (x > 0) ? 1 : ((x < 0) ? -1 : 0)
 static inline double sgn(double x)
 {
-  return (x > 0.0) ? 1.0 : ((x < 0.0) ? -1.0 : 0.0);
+  return (double) ((x > 0.0) - (x < 0.0));
 }
 
 void FixNVEClump::redamp_setup_forces()
