@@ -254,3 +254,26 @@ def test_wall_limit_reads_the_damping_of_the_integrator():
         return L.extract_fix("DEMSPH_DTGUARD", 0, 0)
     w0, w7 = wall_limit(0.0), wall_limit(0.7)
     assert w7 == pytest.approx(w0 / np.sqrt(1.7), rel=1e-12)
+
+
+def test_damped_limit_same_on_1_and_3_ranks(tmp_path):
+    """The damped limits are global reductions (the most agile body and its damping found on
+    whichever rank owns it): the guard's binding limit of the pile with a damped pair
+    (damp 0.7 on the grains, the undamped floor frozen) and a damped wall is the same on 1
+    and 3 ranks to round-off, and equals the 1-rank undamped one / sqrt(1.7)."""
+    base = PILE.format(kn=5e6, dt=1e-7, pair="") .replace("fix nve grains nve/clump", "fix nve grains nve/clump damp 0.7")
+    inp = base + "fix w grains wall/clump kn 5e6 kt 5e6 mu 0.5 zplane -0.004 NULL\nrun 0\n"
+    lims = []
+    for n in (1, 3):
+        wd = tmp_path / f"r{n}"
+        wd.mkdir()
+        log = run_lmp(inp.replace("thermo_style custom step c_ke f_DEMSPH_DTGUARD",
+                                  "thermo_style custom step c_ke f_DEMSPH_DTGUARD\nthermo_modify format float %.15g"),
+                      wd, n)
+        lims.append([r for r in parse_thermo(log) if "f_DEMSPH_DTGUARD" in r][-1]["f_DEMSPH_DTGUARD"])
+    assert lims[1] == pytest.approx(lims[0], rel=1e-12)
+    L = new_lammps()
+    pile(L, dt=1e-7)
+    L.command("run 0")
+    assert lims[0] == pytest.approx(L.extract_fix("DEMSPH_DTGUARD", 0, 0) / np.sqrt(1.7), rel=1e-12)
+    L.close()

@@ -61,6 +61,19 @@ namespace DEMSPH {
     jperp = iperp / v;
   }
 
+  // mobility of a contact point of a clump (bounding radius r, half length a, mass m): a
+  // force F there accelerates the point by F w, through translation (1/m) and rotation (the
+  // larger of r^2/I_perp and (r - a)^2/I_axis); 3.5/m for a sphere (a = 0).  Its Cundall
+  // damping alpha (fix nve/clump damp) multiplies it by (1 + alpha) (damped_step_factor).
+  // The stable-step guards of pair granular/clump and fix wall/clump use it.
+  inline double contact_mobility(double m, double r, double a, double alpha)
+  {
+    double ja, jp;
+    clump_inertia_per_mass(r - a, a, ja, jp);
+    const double rot = (r * r / jp > (r - a) * (r - a) / ja) ? r * r / jp : (r - a) * (r - a) / ja;
+    return (1.0 + rot) / m * (1.0 + alpha);
+  }
+
   // bounding radius of the clump about its centre
   inline double clump_bounding_radius(double R, double a) { return R + a; }
 

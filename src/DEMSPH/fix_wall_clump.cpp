@@ -320,11 +320,8 @@ void FixWallClump::init()
   double wmax = 0.0, amax = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit) || atom->rmass[i] <= 0.0) continue;
-    const double r = atom->radius[i], a = cv.half_length(i);
-    double ja, jp;
-    DEMSPH::clump_inertia_per_mass(r - a, a, ja, jp);
     const double alpha = damping.of(atom->mask[i]);
-    const double w = (1.0 + MAX(r * r / jp, (r - a) * (r - a) / ja)) / atom->rmass[i] * (1.0 + alpha);
+    const double w = DEMSPH::contact_mobility(atom->rmass[i], atom->radius[i], cv.half_length(i), alpha);
     if (w > wmax) wmax = w, amax = alpha;
   }
   struct {

@@ -650,14 +650,10 @@ void PairGranularClump::timestep_limit()
     if (!(atom->mask[i] & moving_bits)) continue;    // no fix moves it: a wall
     // only bodies this style sees (in pair hybrid, e.g. not the SPH particles)
     if (!setflag[atom->type[i]][atom->type[i]]) continue;
-    const double m = atom->rmass[i], r = atom->radius[i];
-    const double a = cl ? cl[i][3] : 0.0;
-    double ja, jp;
-    DEMSPH::clump_inertia_per_mass(r - a, a, ja, jp);
     // rotation about a perpendicular axis: lever arm up to r (the tips); about the clump
     // axis: up to the sphere radius r - a
     const double alpha = damping.of(atom->mask[i]);
-    const double w = (1.0 + MAX(r * r / jp, (r - a) * (r - a) / ja)) / m * (1.0 + alpha);
+    const double w = DEMSPH::contact_mobility(atom->rmass[i], atom->radius[i], cl ? cl[i][3] : 0.0, alpha);
     if (w > wmax) wmax = w, amax = alpha;
   }
   struct {
