@@ -4,7 +4,7 @@
 # strain over SPH resolution, time step and the boundary-boundary pair exclusion, with the wall
 # time of the shearing loop.  Needs a consolidated restart of that input
 # (-var stop12 yes) in $RESTART.  Summary: python bench/saturated_sweep.py DIR
-# usage: bash bench/saturated_sweep.sh RESTART OUTDIR NAME "extra -var args"
+# usage: [NP=ranks] bash bench/saturated_sweep.sh RESTART OUTDIR NAME "extra -var args" (NP default 2)
 set -e
 here=$(cd "$(dirname "$0")/.." && pwd)
 restart=$(readlink -f "$1"); out=$2; name=$3; shift 3
@@ -12,7 +12,7 @@ mkdir -p "$out/$name"; cd "$out/$name"
 cp "$restart" cons.restart
 source "$here/build/env.sh"
 start=$(date +%s)
-mpirun -np 2 -x LAMMPS_PLUGIN_PATH -x LAMMPS_POTENTIALS -x PYTHONPATH lmp \
+mpirun -np "${NP:-2}" -x LAMMPS_PLUGIN_PATH -x LAMMPS_POTENTIALS -x PYTHONPATH lmp \
     -in "$here/examples/triaxial_undrained/in.triaxial_undrained_saturated" \
     -var skip12 yes -var restart cons.restart -var fill "$here/examples/triaxial_undrained/sph_fill.py" \
     -var nrow 28 -var ncol 45 -var first 201 -var H0 0.0484504615 -var nthermo 1000 \
