@@ -331,6 +331,29 @@ def test_contain_keeps_a_kicked_fluid_inside(tmp_path, contain):
         assert beyond + lost > 0.05 * nf
 
 
+def test_contain_open_bottom_lets_fluid_cross_the_bottom_plane_only(tmp_path):
+    """``contain fluid open bottom`` (a drained base, fix sph/open's buffer below it): the
+    kicked fluid of the test above (8 m/s outward and down) is no longer mirrored at the
+    bottom plane, so some of it ends below z = 0, but it is still held radially (within the
+    node surface, also below the plane: the bottom row's circle) and below the top plane.
+    Measured: of the 832 fluid particles 82 left the box through its bottom (thermo_modify
+    lost ignore) and 4 are below z = 0 at the end; none is beyond the node surface or the
+    top; with plain ``contain fluid`` none is lost or below z = 0 (the test above)."""
+    body, (nf, nb) = scene(tmp_path, vtop=0)
+    body = body.replace("membrane/boundary membrane mb walls bot top",
+                        "membrane/boundary membrane mb walls bot top contain fluid open bottom")
+    run_lmp(body + KICK.format(v=8.0).replace("{ref}", "$(f_mw)"), tmp_path, 2)
+    d = read_dump(tmp_path / "out.dump")
+    fl = d["type"] == 3
+    r = np.hypot(d["x"][fl], d["y"][fl])
+    below = int((d["z"][fl] < 0).sum())
+    lost = nf - int(fl.sum())
+    print("fluid left", int(fl.sum()), "of", nf, "below the bottom plane", below, "lost", lost)
+    assert below + lost > 0.05 * nf
+    assert r.max() <= (R_IN + 0.5 * DM) * (1 + 1e-9)
+    assert d["z"][fl].max() <= 0.048 * (1 + 1e-9)
+
+
 def test_contain_bad_input(tmp_path):
     body, _ = scene(tmp_path)
     for grp, msg in (("nosuch", "group nosuch does not exist"), ("bnd", "not a fluid type")):

@@ -134,7 +134,10 @@ BAD = [("membrane nosuch", "fix nosuch does not exist"),
        ("membrane mb walls top bot", "has no zplane LO wall"),
        ("membrane mb walls bot nosuch", "fix nosuch does not exist"),
        ("walls bot top", "missing keyword membrane"),
-       ("membrane mb foo 1", "Unknown fix membrane/boundary keyword foo")]
+       ("membrane mb foo 1", "Unknown fix membrane/boundary keyword foo"),
+       ("membrane mb walls bot top open bottom", "open: needs contain FLUID"),
+       ("membrane mb open sideways", "open sideways: must be bottom, top, both or none"),
+       ("membrane mb open", "fix membrane/boundary open")]
 
 
 @pytest.mark.parametrize("args,msg", BAD)

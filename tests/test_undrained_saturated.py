@@ -215,3 +215,53 @@ def test_drained_and_undrained_reach_the_same_stress_ratio(cons, tmp_path):
         ratio[k] = float(np.mean(a[late, 1] / a[late, 2]))
     print("RATIO", ratio)
     assert ratio["undrained"] == pytest.approx(ratio["drained"], rel=0.15), ratio
+
+
+def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
+    """One specimen both ways (issue 14): the saturated specimen sheared **drained** through
+    its base (``-var drain bottom``: fix sph/open below the bottom platen at the back
+    pressure pb = rho0 c0^2/7, a porous stone under it, fix membrane/boundary ``open
+    bottom``), against the dry drained test (the inline input DRY, no fluid) from the same
+    consolidated restart, both to 5 % at the example's 0.05 m/s on 2 ranks.  The fluid adds
+    only drag and the gradient of a small excess pore pressure, so the q - eps_a curves agree
+    within the scatter of the dry model itself.  Measured (1 % bins of q from 0 to 5 %, dry
+    1 rank / dry 2 ranks / saturated drained 1 rank, kPa): 163.4/162.5/170.1,
+    156.9/152.8/149.8, 150.9/141.7/146.1, 127.9/131.8/123.3, 109.6/119.6/112.2: the dry test
+    alone moves a bin by up to 9.1 % between 1 and 2 ranks (chaotic grain dynamics), the
+    saturated one is within 4.5 % of the dry (mean over 1-5 %: -2.5 %).  Asserted: each 1 %
+    bin from 1 to 5 % within 12 % and their mean within 6 % of the dry; the mean excess pore
+    pressure |u| < 5 % of sigma3 (measured down to -2.5 kPa: the fluid lags the dilation);
+    fluid mass inside + deleted - created = the initial to 1e-12 relative (printed with 15
+    digits); the dense specimen draws fluid in (V_out < 0) for at least a quarter of its
+    volume gain -dV.  Measured V_out / -dV at 5 %: 0.52 (1 rank, the bench's restart) and 1.32
+    (this fixture, 2 ranks: within 5 % of -dV up to 3.3 %, then the buffer's refill by
+    *inflow* overshoots); examples/triaxial_undrained/README.md.  Fails with a sealed base
+    (no inflow: V_out = 0).  About 40 s with the fixture."""
+    info = cons["info"]
+    n = int(np.ceil(0.05 * 0.04696 / (0.05 * DT)))
+    wd = tmp_path / "dry"
+    wd.mkdir()
+    shutil.copy(cons["dir"] / "cons.restart", wd / "cons.restart")
+    run_lmp(DRY.format(servo="", pressure="50e3", q="c_tx[5]-50e3", pp="(c_tx[5]+2*50e3)/3", n=n,
+                       H0=f"{info['H0']:.12g}", nrow=info["nrow"], ncol=info["ncol"],
+                       first=info["first"], v=0.05), wd, 2, timeout=900)
+    dry = np.loadtxt(wd / "path.txt")
+    log, sat = stage3(cons, tmp_path / "sat", drain="bottom", pback="auto", nsat=3000,
+                      eamax=0.05, out="drained.txt")
+    assert "sheared drained to eps_a" in log
+    bins = []
+    for lo in (0.01, 0.02, 0.03, 0.04):
+        qd = dry[(dry[:, 0] >= lo) & (dry[:, 0] < lo + 0.01), 1].mean()
+        qs = sat[(sat[:, 1] >= lo) & (sat[:, 1] < lo + 0.01), 3].mean()
+        bins.append((qd, qs))
+    b = np.array(bins)
+    print("q bins dry / saturated drained (kPa)", (b / 1e3).round(1).tolist())
+    assert np.all(np.abs(b[:, 1] / b[:, 0] - 1) < 0.12), b
+    assert abs(b[:, 1].sum() / b[:, 0].sum() - 1) < 0.06, b
+    # columns of the drained output: ... u 5, V_out 8, dV 9, mass deleted 14, created 15, inside 16
+    assert np.abs(sat[:, 5]).max() < 0.05 * 50e3
+    m = sat[:, 16] + sat[:, 14] - sat[:, 15]
+    assert np.allclose(m, m[0], rtol=1e-12, atol=0)
+    vout, dv = sat[-1, 8], sat[-1, 9]
+    print("V_out", vout, "-dV", -dv)
+    assert dv > 0 and vout < -0.25 * dv

@@ -98,7 +98,7 @@ def write_specimen(path, clumps, nodes, info, margin=1.5):
     return info
 
 
-def sph_particles(R, H0, dx, layers=3, zbot=0.0):
+def sph_particles(R, H0, dx, layers=3, zbot=0.0, drain="none"):
     """Pore-fluid and ghost boundary particles of an SPH specimen (fix membrane/boundary).
 
     Particles on concentric rings about the axis: ring j at radius (j + 1/2) dr with
@@ -114,6 +114,8 @@ def sph_particles(R, H0, dx, layers=3, zbot=0.0):
     Returns (fluid (nf, 3), fluid cell volumes (nf,), boundary (nb, 3), boundary volumes (nb,))."""
     if dx <= 0 or layers < 1 or R <= 0 or H0 <= 0:
         raise ValueError(f"need R, H0, dx > 0 and layers >= 1, got {R}, {H0}, {dx}, {layers}")
+    if drain not in ("none", "bottom"):
+        raise ValueError(f"drain must be 'none' or 'bottom', got {drain!r}")
     nr = max(1, int(round(R / dx)))
     dr = R / nr
     nz = max(1, int(round(H0 / dx)))
@@ -137,31 +139,69 @@ def sph_particles(R, H0, dx, layers=3, zbot=0.0):
     vf = np.tile(vin, nz)
     bd = [np.column_stack([outer, np.full(len(outer), z)]) for z in zs]
     vb = [np.tile(vout, nz)]
+    fl, vf = [fl], [vf]
     for k in range(layers):
         for z in (zbot - (k + 0.5) * dz, zbot + H0 + (k + 0.5) * dz):
-            bd.append(np.column_stack([disc, np.full(len(disc), z)]))
-            vb.append(vdisc)
-    return fl, vf, np.vstack(bd), np.concatenate(vb)
+            if drain == "bottom" and z < zbot:
+                fl.append(np.column_stack([inner, np.full(len(inner), z)]))
+                vf.append(vin)
+                bd.append(np.column_stack([outer, np.full(len(outer), z)]))
+                vb.append(vout)
+            else:
+                bd.append(np.column_stack([disc, np.full(len(disc), z)]))
+                vb.append(vdisc)
+    return np.vstack(fl), np.concatenate(vf), np.vstack(bd), np.concatenate(vb)
+
+
+def stone_particles(R, D, depth, zbot=0.0, porosity=1 - np.pi / 6):
+    """A porous stone below the bottom platen of a drained specimen: spheres of diameter D
+    on a simple-cubic lattice of spacing a = D ((pi/6)/(1 - porosity))^(1/3) (the spheres'
+    volumes sum to 1 - porosity of the lattice's volume; below 1 - pi/6 = 0.476 neighbours
+    overlap, which pair sph/porous, summing each sphere's volume, does not mind) inside radius R,
+    from z = zbot down to at least `depth` below it (centres at zbot - (k + 1/2) D).  In
+    in.triaxial_undrained_saturated (drain bottom) they are fixed solids that only enter the
+    porosity of pair sph/porous, so that the fluid next to the open plane (fix sph/open) sees
+    a porous medium on both sides of it (without it the porosity jumps at the plane and the
+    fluid there is compressed: the buffer drained outward while the specimen dilated).
+    Returns the centres (n, 3)."""
+    if R <= 0 or D <= 0 or depth <= 0 or not 0 < porosity < 1:
+        raise ValueError(f"need R, D, depth > 0 and 0 < porosity < 1, got {R}, {D}, {depth}, {porosity}")
+    a = D * (np.pi / 6 / (1 - porosity)) ** (1 / 3)
+    m = int(np.ceil(R / a))
+    g = (np.arange(-m, m) + 0.5) * a
+    gx, gy = np.meshgrid(g, g)
+    keep = np.hypot(gx, gy) < R
+    disc = np.column_stack([gx[keep], gy[keep]])
+    nk = int(np.ceil(depth / a))
+    return np.vstack([np.column_stack([disc, np.full(len(disc), zbot - (k + 0.5) * a)])
+                      for k in range(nk)])
 
 
 def write_sph_particles(path, fluid, vfluid, boundary, vboundary, rho0=1000.0, types=(3, 4),
-                        diameter=1e-4):
+                        diameter=1e-4, solid=None):
     """A data file of the fluid and boundary particles of sph_particles(), for
     ``read_data FILE add append`` (atom_style sphere; the mass of a particle is rho0 times
-    its cell volume, written as the density of a sphere of the given diameter)."""
+    its cell volume, written as the density of a sphere of the given diameter).  solid =
+    (centres, diameter, density, type) appends solid spheres (stone_particles) after them."""
     pts = np.vstack([fluid, boundary])
     mass = rho0 * np.concatenate([vfluid, vboundary])
     dens = mass / (np.pi / 6 * diameter**3)
-    lo, hi = pts.min(axis=0) - diameter, pts.max(axis=0) + diameter
+    diam = np.full(len(pts), diameter)
+    typ = np.concatenate([np.full(len(fluid), types[0]), np.full(len(boundary), types[1])])
+    if solid is not None and len(solid[0]):
+        pts = np.vstack([pts, solid[0]])
+        dens = np.concatenate([dens, np.full(len(solid[0]), solid[2])])
+        diam = np.concatenate([diam, np.full(len(solid[0]), solid[1])])
+        typ = np.concatenate([typ, np.full(len(solid[0]), solid[3])])
+    lo, hi = pts.min(axis=0) - diam.max(), pts.max(axis=0) + diam.max()
     with open(path, "w") as fp:
         fp.write(f"LAMMPS data file: SPH fluid ({len(fluid)}) and boundary ({len(boundary)}) particles "
-                 f"from demsph.specimen\n\n{len(pts)} atoms\n{max(types)} atom types\n\n")
+                 f"from demsph.specimen\n\n{len(pts)} atoms\n{int(typ.max())} atom types\n\n")
         for a, l, h in zip("xyz", lo, hi):
             fp.write(f"{l:.12g} {h:.12g} {a}lo {a}hi\n")
         fp.write("\nAtoms # sphere\n\n")
         for k, x in enumerate(pts):
-            t = types[0] if k < len(fluid) else types[1]
-            fp.write(f"{k + 1} {t} {diameter:.12g} {dens[k]:.12g} {x[0]:.12g} {x[1]:.12g} {x[2]:.12g}\n")
+            fp.write(f"{k + 1} {int(typ[k])} {diam[k]:.12g} {dens[k]:.12g} {x[0]:.12g} {x[1]:.12g} {x[2]:.12g}\n")
     return len(fluid), len(boundary)
 
 

@@ -25,6 +25,9 @@
    (radius R(z) = sqrt(A_row / pi) about the row centroid, interpolated between the rows of
    the step's shared state) or beyond an end plane is reflected back (mirror position,
    normal velocity reversed relative to the plane), and counted: the fix's scalar.
+   open bottom|top|both (optional, with contain): no reflection beyond that end plane, a
+   drained platen where fix sph/open lets the fluid leave; beyond it the radial backstop
+   uses the end row's circle.
 ------------------------------------------------------------------------- */
 
 #include "fix_membrane_boundary.h"
@@ -60,6 +63,7 @@ FixMembraneBoundary::FixMembraneBoundary(LAMMPS *lmp, int narg, char **arg) :
   contain_bit = 0;
   ncontained = 0.0;
   warned_contain = 0;
+  open_end[0] = open_end[1] = 0;
   int iarg = 3;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "membrane") == 0) {
@@ -78,10 +82,23 @@ FixMembraneBoundary::FixMembraneBoundary(LAMMPS *lmp, int narg, char **arg) :
         error->all(FLERR, "Fix membrane/boundary contain: group {} does not exist", arg[iarg + 1]);
       contain_bit = group->bitmask[contain_group];
       iarg += 2;
+    } else if (strcmp(arg[iarg], "open") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix membrane/boundary open", error);
+      const std::string w = arg[iarg + 1];
+      if (w == "bottom") open_end[0] = 1;
+      else if (w == "top") open_end[1] = 1;
+      else if (w == "both") open_end[0] = open_end[1] = 1;
+      else if (w == "none") open_end[0] = open_end[1] = 0;
+      else
+        error->all(FLERR, "Fix membrane/boundary open {}: must be bottom, top, both or none", w);
+      iarg += 2;
     } else
       error->all(FLERR, "Unknown fix membrane/boundary keyword {}", arg[iarg]);
   }
   if (membrane_id.empty()) error->all(FLERR, "Fix membrane/boundary: missing keyword membrane ID");
+  if ((open_end[0] || open_end[1]) && contain_group < 0)
+    error->all(FLERR, "Fix membrane/boundary open: needs contain FLUID (open names the end planes "
+               "the contained fluid may cross)");
   if (atom->map_style == Atom::MAP_NONE)
     error->all(FLERR, "Fix membrane/boundary requires an atom map (atom_modify map array or hash)");
 
@@ -390,15 +407,20 @@ void FixMembraneBoundary::post_integrate()
   int n = 0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & contain_bit)) continue;
-    // end planes: mirror about the plane, normal velocity reversed relative to it
+    // end planes: mirror about the plane, normal velocity reversed relative to it (not at an
+    // open end: fluid beyond it is fix sph/open's buffer)
     if (x[i][2] < zp[0]) {
-      x[i][2] = 2.0 * zp[0] - x[i][2];
-      v[i][2] = 2.0 * vp[0] - v[i][2];
-      n++;
+      if (!open_end[0]) {
+        x[i][2] = 2.0 * zp[0] - x[i][2];
+        v[i][2] = 2.0 * vp[0] - v[i][2];
+        n++;
+      }
     } else if (x[i][2] > zp[1]) {
-      x[i][2] = 2.0 * zp[1] - x[i][2];
-      v[i][2] = 2.0 * vp[1] - v[i][2];
-      n++;
+      if (!open_end[1]) {
+        x[i][2] = 2.0 * zp[1] - x[i][2];
+        v[i][2] = 2.0 * vp[1] - v[i][2];
+        n++;
+      }
     }
     // the rows about this height (rows are ordered in z, row 0 at the bottom)
     const double z = x[i][2];
