@@ -10,6 +10,7 @@ dx = 5.36 mm, 117 fluid and 1098 boundary particles, c0 = 10 m/s, alpha 1.0).  T
 pair-hybrid regression test needs no fixture."""
 import pathlib
 import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -235,8 +236,9 @@ def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
     digits); the dense specimen draws fluid in (V_out < 0) for at least a quarter of its
     volume gain -dV.  Measured V_out / -dV at 5 %: 0.52 (1 rank, the bench's restart) and 1.32
     (this fixture, 2 ranks: within 5 % of -dV up to 3.3 %, then the buffer's refill by
-    *inflow* overshoots); examples/triaxial_undrained/README.md.  Fails with a sealed base
-    (no inflow: V_out = 0).  About 40 s with the fixture."""
+    *inflow* overshoots); examples/triaxial_undrained/README.md.  A sealed base (no inflow,
+    V_out = 0) fails the last assertion (by construction; not run).  About 40 s with the
+    fixture."""
     info = cons["info"]
     n = int(np.ceil(0.05 * 0.04696 / (0.05 * DT)))
     wd = tmp_path / "dry"
@@ -265,3 +267,12 @@ def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
     vout, dv = sat[-1, 8], sat[-1, 9]
     print("V_out", vout, "-dV", -dv)
     assert dv > 0 and vout < -0.25 * dv
+
+
+def test_drain_bad_value_stops_before_anything_runs(tmp_path):
+    """-var drain sideways: the input stops at its start with a message naming the value
+    (before stage 1, so no restart or data file of an earlier run is used)."""
+    p = subprocess.run(["lmp", "-in", str(INPUT), "-var", "drain", "sideways", "-log", "none"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert p.returncode != 0
+    assert "ERROR: -var drain sideways: must be none or bottom" in p.stdout

@@ -7,8 +7,9 @@ R the inner radius of the membrane, H the platen gap (from the consolidated stat
 SPH spacing, LAYERS the boundary layers (thickness >= 2h for pair sph/porous wall
 extrapolate), DRAIN none (default) or bottom (the planes below the bottom platen are
 fluid inside R: the buffer of fix sph/open for a drained base, over a porous stone of
-spheres of diameter D (default 4.5e-3, demsph.specimen.stone_particles; type 1, density
-2650) as deep as the buffer).  Writes OUT for ``read_data OUT add append`` (fluid type 3, boundary type 4,
+spheres of diameter D (default 4.5e-3) and porosity N (default 1 - pi/6; the input passes
+the specimen's) as deep as the buffer: demsph.specimen.stone_particles, type 1, density
+2650).  Writes OUT for ``read_data OUT add append`` (fluid type 3, boundary type 4,
 masses rho0 times the cell volume; set_sph saturate then sets the fluid masses) with the
 rings of demsph.specimen.sph_particles, and prints the counts."""
 import pathlib

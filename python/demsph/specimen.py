@@ -158,7 +158,7 @@ def stone_particles(R, D, depth, zbot=0.0, porosity=1 - np.pi / 6):
     on a simple-cubic lattice of spacing a = D ((pi/6)/(1 - porosity))^(1/3) (the spheres'
     volumes sum to 1 - porosity of the lattice's volume; below 1 - pi/6 = 0.476 neighbours
     overlap, which pair sph/porous, summing each sphere's volume, does not mind) inside radius R,
-    from z = zbot down to at least `depth` below it (centres at zbot - (k + 1/2) D).  In
+    from z = zbot down to at least `depth` below it (centres at zbot - (k + 1/2) a).  In
     in.triaxial_undrained_saturated (drain bottom) they are fixed solids that only enter the
     porosity of pair sph/porous, so that the fluid next to the open plane (fix sph/open) sees
     a porous medium on both sides of it (without it the porosity jumps at the plane and the
