@@ -139,6 +139,43 @@ def test_boundary_particles_follow_the_membrane_and_the_platens(tmp_path):
     assert nmem > 500 and nb - nmem > 200
 
 
+def placed(nodes, code, off):
+    """Where fix membrane/boundary places the membrane-attached boundary atoms (code > 0)
+    for the given node positions: x_k + o1 e_n + o2 e_t + o3 e_b."""
+    out = np.full((len(code), 3), np.nan)
+    for b in np.nonzero(code > 0)[0]:
+        k = int(code[b]) - 1
+        out[b] = nodes[k] + sum(o * e for o, e in zip(off[b], frame(nodes, k)))
+    return out
+
+
+def test_with_pair_every_n_the_atoms_are_placed_before_its_full_evaluations(tmp_path):
+    """With pair sph/porous every 4 (a hold of 0.82 of its acoustic limit at this scene's
+    2e-5 s) the boundary atoms take part in its full evaluations only (steps 0, 4, 8, ...):
+    the fix places them before those and on the steps that rebuild the neighbor lists, not on
+    the steps in between.  Bulging membrane of the first test: at step 8 every
+    membrane-attached boundary atom sits where the nodes of step 8 put it (to 1e-13 m); at
+    step 11 it is still there exactly, behind the nodes of step 11 (measured: 1.2e-5 m), no neighbor
+    list having been rebuilt in between (skin 0.5 mm).  Fails if the fix placed the atoms
+    every step (step 11 would match the nodes of step 11) or skipped the full evaluations'
+    steps."""
+    body, (nf, nb) = scene(tmp_path)
+    body = body.replace("wall extrapolate pback 2000", "wall extrapolate pback 2000 every 4")
+    run_lmp(body + MOVE.format(every=1, n=11), tmp_path, 2)
+    d0, d20, d25 = (read_dump(tmp_path / f"motion.{n}.dump") for n in (0, 8, 11))
+    mem, bnd = d0["type"] == 2, d0["type"] == 4
+    code = d0["f_mw[1]"][bnd]
+    off = np.column_stack([d0[f"f_mw[{k}]"][bnd] for k in (2, 3, 4)])
+    on = code > 0
+    nodes = {n: np.column_stack([d[k][mem] for k in "xyz"]) for n, d in ((20, d20), (25, d25))}
+    xb = {n: np.column_stack([d[k][bnd] for k in "xyz"]) for n, d in ((20, d20), (25, d25))}
+    np.testing.assert_allclose(xb[20][on], placed(nodes[20], code, off)[on], rtol=0, atol=1e-13)
+    np.testing.assert_array_equal(xb[25], xb[20])
+    lag = np.linalg.norm(placed(nodes[25], code, off)[on] - xb[25][on], axis=1).max()
+    print("largest lag of a boundary atom at step 11:", lag)
+    assert lag > 1e-6
+
+
 def test_same_motion_on_1_2_and_4_ranks(tmp_path):
     """Fluid, boundary and membrane positions after 100 steps agree on 1, 2 and 4 ranks
     (the boundary atoms' ghost copies get their positions by the fix's forward comm)."""

@@ -44,6 +44,7 @@
 #include "pair_sph_porous.h"
 #include "update.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -64,6 +65,7 @@ FixMembraneBoundary::FixMembraneBoundary(LAMMPS *lmp, int narg, char **arg) :
   ncontained = 0.0;
   warned_contain = 0;
   open_end[0] = open_end[1] = 0;
+  every = nullptr;
   int iarg = 3;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "membrane") == 0) {
@@ -173,6 +175,7 @@ void FixMembraneBoundary::init()
   if (!sph)
     error->all(FLERR, "Fix membrane/boundary needs pair_style sph/porous (alone or in hybrid/overlay)");
   const int *role = (const int *) sph->extract("role", dim);
+  every = (const int *) sph->extract("every", dim);
   int loc[3] = {0, 0, 0}, all[3];
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
@@ -279,6 +282,9 @@ void FixMembraneBoundary::attach()
   plane(0, zp[0], vp[0]);
   plane(1, zp[1], vp[1]);
   double dmax = 0.0;
+  // per box direction: the largest |offset component|, plus half the offset for the frame
+  // turning by up to 30 degrees as the membrane bulges
+  double dcomp[3] = {0.0, 0.0, 0.0};
   int nfail = 0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit) || anchor[i][0] != 0.0) continue;
@@ -318,21 +324,34 @@ void FixMembraneBoundary::attach()
     anchor[i][0] = (double) (first + best);
     for (int k = 0; k < 3; k++) anchor[i][1 + k] = d[0] * e[k][0] + d[1] * e[k][1] + d[2] * e[k][2];
     dmax = MAX(dmax, sqrt(d2best));
+    for (int k = 0; k < 3; k++) dcomp[k] = MAX(dcomp[k], fabs(d[k]) + 0.5 * sqrt(d2best));
   }
   int fall = 0;
   MPI_Allreduce(&nfail, &fall, 1, MPI_INT, MPI_SUM, world);
   if (fall) error->all(FLERR, "Fix membrane/boundary: {} atoms found a degenerate membrane node", fall);
-  double bmax = 0.0;
+  double bmax = 0.0, cmax[3];
   MPI_Allreduce(&dmax, &bmax, 1, MPI_DOUBLE, MPI_MAX, world);
-  // a boundary atom needs its node and the node's grid neighbours among its rank's atoms
+  MPI_Allreduce(dcomp, cmax, 3, MPI_DOUBLE, MPI_MAX, world);
+  // a boundary atom needs its node and the node's grid neighbours among its rank's atoms.
+  // With brick communication only the directions the processor grid splits (or that are
+  // periodic) make ghosts, and there the offset's component counts (with a triaxial
+  // specimen on processors 1 1 N, its z component: a few mm, where the full offset is the
+  // boundary layers' thickness); with tiled communication the full offset
   double spacing = 0.0;
   for (double s : mem->ring) spacing = MAX(spacing, s);
   for (double s : mem->axial) spacing = MAX(spacing, s);
-  const double need = bmax + 1.5 * spacing;
+  double reach = 0.0;
+  if (comm->style == Comm::BRICK) {
+    for (int k = 0; k < 3; k++)
+      if (comm->procgrid[k] > 1 || domain->periodicity[k]) reach = MAX(reach, MIN(cmax[k], bmax));
+  } else
+    reach = bmax;
+  const double need = reach + 1.5 * spacing;
   const double cut = MAX(comm->cutghostuser, neighbor->cutneighmax);
   if (comm->nprocs > 1 && need > cut)
-    error->all(FLERR, "Fix membrane/boundary: atoms up to {:.6g} from their membrane node need a ghost "
-               "cutoff of at least {:.6g} (now {:.6g}): use comm_modify cutoff", bmax, need, cut);
+    error->all(FLERR, "Fix membrane/boundary: atoms up to {:.6g} from their membrane node (up to {:.6g} "
+               "along the directions the processors split) need a ghost cutoff of at least {:.6g} "
+               "(now {:.6g}): use comm_modify cutoff", bmax, reach, need, cut);
 }
 
 /* ----------------------------------------------------------------------
@@ -424,8 +443,9 @@ void FixMembraneBoundary::post_integrate()
     }
     // the rows about this height (rows are ordered in z, row 0 at the bottom)
     const double z = x[i][2];
-    int r = 0;
-    while (r < nrow - 2 && zr[r + 1] < z) r++;
+    // r: the last row below z among rows 0..nrow-2 (the first of zr[1..nrow-2] that is not
+    // below z, one back; a bisection: this runs for every fluid atom every step)
+    const int r = (int) (std::lower_bound(zr + 1, zr + nrow - 1, z) - (zr + 1));
     double s = (zr[r + 1] != zr[r]) ? (z - zr[r]) / (zr[r + 1] - zr[r]) : 0.0;
     s = MAX(0.0, MIN(1.0, s));
     const double R = (1.0 - s) * sqrt(MAX(mem->arow[r], 0.0) / pi) +
@@ -471,6 +491,10 @@ void FixMembraneBoundary::setup_pre_force(int)
 
 void FixMembraneBoundary::pre_force(int)
 {
+  // the boundary atoms take part in the pair's full evaluations only: with every N > 1 they
+  // are placed before those (steps that are multiples of N) and on the steps that rebuilt
+  // the neighbor lists (so that their stored positions never lag more than N steps)
+  if (every && *every > 1 && neighbor->ago != 0 && update->ntimestep % *every != 0) return;
   place();
 }
 

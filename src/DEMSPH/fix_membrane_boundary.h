@@ -54,6 +54,7 @@ class FixMembraneBoundary : public Fix {
   double ncontained;                 // fluid atoms this rank reflected (the scalar sums the ranks)
   int warned_contain;
   int open_end[2];                   // keyword open: no reflection beyond the bottom [0] / top [1] plane
+  const int *every;                  // pair sph/porous every N: placed only before its full evaluations
   // per atom: {code, o1, o2, o3}; code 0: not attached yet, > 0: tag of the membrane node
   // it follows, offsets along the node's (normal, ring tangent, binormal); -1 / -2: bottom /
   // top end plane, o1 = z - z_plane

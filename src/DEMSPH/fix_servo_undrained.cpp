@@ -149,12 +149,15 @@ void FixServoUndrained::init()
   // the pore fluid: pair sph/porous (alone or in hybrid) with its per-atom fields
   have_fluid = 0;
   role = nullptr;
+  neval = nullptr;
+  pmean_neval = -1.0;
   auto *sph = dynamic_cast<PairSPHPorous *>(force->pair_match("sph/porous", 0));
   if (sph) {
     int dim = 0, flag = 0, cols = 0;
     role = (const int *) sph->extract("role", dim);
     idx_rho = atom->find_custom("demsph_rhobar", flag, cols);
     idx_p = atom->find_custom("demsph_pf", flag, cols);
+    neval = (const double *) sph->extract("neval", dim);
     if (role && idx_rho >= 0 && idx_p >= 0) have_fluid = 1;
   }
   if (field && !have_fluid)
@@ -225,8 +228,10 @@ void FixServoUndrained::end_of_step()
 
 void FixServoUndrained::pore_field()
 {
-  pmean = 0.0;
-  if (!have_fluid) return;
+  if (!have_fluid) {
+    pmean = 0.0;
+    return;
+  }
   const int nlocal = atom->nlocal;
   if (field && atom->nmax > nmax) {
     memory->destroy(pfield);
@@ -237,15 +242,21 @@ void FixServoUndrained::pore_field()
   const int *mask = atom->mask, *type = atom->type;
   const double *rmass = atom->rmass;
   const double *rho = atom->dvector[idx_rho], *p = atom->dvector[idx_p];
-  double loc[2] = {0.0, 0.0}, all[2];
-  for (int i = 0; i < nlocal; i++)
-    if ((mask[i] & groupbit) && role[type[i]] == PairSPHPorous::FLUID && rho[i] > 0.0) {
-      const double vi = rmass[i] / rho[i];
-      loc[0] += vi * p[i];
-      loc[1] += vi;
-    }
-  MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_SUM, world);
-  pmean = (all[1] > 0.0) ? all[0] / all[1] : 0.0;
+  // <p> changes only where the pair evaluates the fields (every step, or every N with its
+  // every N) or the fluid's atoms change: reduced then, not each step
+  if (!neval || *neval != pmean_neval || atom->natoms != pmean_natoms) {
+    double loc[2] = {0.0, 0.0}, all[2];
+    for (int i = 0; i < nlocal; i++)
+      if ((mask[i] & groupbit) && role[type[i]] == PairSPHPorous::FLUID && rho[i] > 0.0) {
+        const double vi = rmass[i] / rho[i];
+        loc[0] += vi * p[i];
+        loc[1] += vi;
+      }
+    MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_SUM, world);
+    pmean = (all[1] > 0.0) ? all[0] / all[1] : 0.0;
+    pmean_neval = neval ? *neval : -1.0;
+    pmean_natoms = atom->natoms;
+  }
   if (!field) return;
   for (int i = 0; i < nlocal; i++)
     pfield[i] = ((mask[i] & groupbit) && role[type[i]] == PairSPHPorous::FLUID) ? u + (p[i] - pmean) : 0.0;

@@ -55,6 +55,9 @@ class FixServoUndrained : public Fix {
   // the pair's per-atom fields
   const int *role;
   int idx_rho, idx_p;
+  const double *neval;      // the pair's count of full evaluations: <p> changes only with it
+  double pmean_neval;       // the count at which pmean was reduced (-1: never)
+  bigint pmean_natoms;
   double *pfield;
   int nmax;
 

@@ -75,6 +75,7 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   nmax_fbuf = 0;
   every = 1;
   hold_ready = 0;
+  neval = 0.0;
   idx_hold = -1;
   hold_eng = 0.0;
   for (double &vv : hold_virial) vv = 0.0;
@@ -413,6 +414,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
       for (int k = 0; k < 6; k++) virial[k] = hold_virial[k];
     return;
   }
+  neval += 1.0;
   // a full evaluation that will be held: always with the global energy and virial
   if (every > 1)
     ev_init(eflag | ENERGY_GLOBAL, vflag | VIRIAL_PAIR);
@@ -914,6 +916,7 @@ void *PairSPHPorous::extract(const char *str, int &dim)
   if (strcmp(str, "pback") == 0) return (void *) &pback;
   if (strcmp(str, "epsmin") == 0) return (void *) &epsmin;
   if (strcmp(str, "every") == 0) return (void *) &every;
+  if (strcmp(str, "neval") == 0) return (void *) &neval;
   if (strcmp(str, DEMSPH::ClumpGeometry::EXTRACT_KEY) == 0) return (void *) &geom;
   if (strcmp(str, DEMSPH::DtLimits::EXTRACT_KEY) == 0) return (void *) &dtlimits;
   if (strcmp(str, "gravity") == 0) {

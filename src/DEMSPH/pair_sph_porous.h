@@ -51,6 +51,8 @@ class PairSPHPorous : public Pair {
   int lambda_set, visc_all, dtcheck;
   int every;                       // full evaluation every N steps, forces held in between
   int hold_ready, idx_hold, nmax_fbuf;
+  double neval;                    // full evaluations so far (extract "neval": fixes that only
+                                   // need the fields when they change)
   double hold_eng, hold_virial[6];
   double **fbuf;                   // every > 1: this style's forces of a full evaluation    // dtcheck: DEMSPH::DTCHECK_NO, _WARN, _ERROR
   int wall_extrapolate;            // boundary pressure: 0 summation + Tait, 1 extrapolated
