@@ -22,8 +22,9 @@ INPUT = EXAMPLE / "in.triaxial_undrained_saturated"
 # pback 1000 Pa (rho0 c0^2/100, the pair's former default) is the set-up these tests were
 # measured with; with the present default (B = 14.3 kPa) the front test below sees its peak
 # (849 Pa at step 2360) without the decay within 1000 steps: not yet re-measured.  The
-# coupling interval is the example's default (every 20); the figures in the docstrings were
-# measured with every 1 unless they say otherwise
+# coupling interval is the example's default (every auto = 58 steps since 22 Dec 2026, every
+# 20 before) unless a test sets it; the figures in the docstrings were measured with every 1
+# unless they say otherwise
 QUICK = {"dx": 5.36e-3, "layers": 3, "aart": 1.0, "pback": 1000}
 # the example's time step (1.5e-6 s since the damped time-step guard; the figures below
 # marked "at 2e-6 s" were measured before): windows are set in time, not in steps
@@ -118,17 +119,20 @@ def test_pore_pressure_front_after_the_start_of_loading(cons, tmp_path):
     Measured: it grows from 0 to -268 Pa at 1560 steps (0.66 H/c0; the top goes below the
     bottom: the dense skeleton dilates at the moving platen first), decays to -218 Pa at
     2200-2300 steps (19 % below the peak), then grows again with the continued loading
-    (-293 Pa at 3000 steps); with every 20 (the example's default): peak 276 Pa at 1560
+    (-293 Pa at 3000 steps); with every 20 (the example's default then): peak 276 Pa at 1560
     steps, then down to 228 Pa (17 %).  (These figures at 2e-6 s, 500 settling steps; at the
     example's 1.5e-6 s since the damped time-step guard, 22 Dec 2026, with the same times:
     peak 662 Pa at 4.56 ms (3040 steps, 0.96 H/c0), then down to 545 Pa, 18 % below, within
     2 ms.)  Asserted: a peak of at least 150 Pa within the first crossing (4.74 ms), not at
-    its start (0.4 ms), and a decay of at least 10 % within 2 ms after it.  Fails when
+    its start (0.4 ms), and a decay of at least 10 % within 2 ms after it.  Run with every 20,
+    not the example's every auto (58 steps, a hold of half the acoustic limit, chosen for q and
+    u, bench/RESULTS_saturated_sweep.md): with it the peak is 644 Pa at 4.71 ms and the decay
+    within 2 ms only 6 %: the transient field wants the finer coupling (README.md).  Fails when
     the loaded run does not load (vshear 0 in both: the difference is 0; checked once)."""
     runs = {}
     for k, v in (("load", 0.05), ("hold", 0.0)):
         log, out = stage3(cons, tmp_path / k, nsat=round(1e-3 / DT), nload=round(6e-3 / DT),
-                          vshear=v, nprint=20, nthermo=500, out="front.txt")
+                          vshear=v, nprint=20, nthermo=500, out="front.txt", every=20)
         runs[k] = out
     a, b = runs["load"], runs["hold"]
     n = min(len(a), len(b))

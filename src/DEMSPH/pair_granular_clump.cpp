@@ -250,7 +250,9 @@ void PairGranularClump::compute(int eflag, int vflag)
     memory->destroy(sph);
     memory->create(sph, maxsph, 8, "pair:sph");
   }
-  for (int i = 0; i < nall; i++) sphere_data(cv, i, sph[i]);
+  const int *type = atom->type;
+  for (int i = 0; i < nall; i++)
+    if (usedtype[type[i]]) sphere_data(cv, i, sph[i]);
 
   double **x = atom->x;
   double **f = atom->f;
@@ -515,6 +517,11 @@ void PairGranularClump::init_style()
 
   neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
   dt = update->dt;
+  const int nt = atom->ntypes;
+  usedtype.assign(nt + 1, 0);
+  for (int t = 1; t <= nt; t++)
+    for (int u = 1; u <= nt; u++)
+      if (setflag[t][u] || setflag[u][t]) usedtype[t] = 1;
 
   if (fix_history == nullptr) {
     // fixed ID (as pair granular): a restart file's history is found again whatever number
@@ -809,8 +816,12 @@ void PairGranularClump::transfer_history(double *source, double *target, int, in
 
 int PairGranularClump::pack_forward_comm(int n, int *list, double *buf, int, int *)
 {
+  // only the atoms of this style's types (the receiver skips the same ones: a ghost's type
+  // is its owner's)
+  const int *type = atom->type;
   int m = 0;
   for (int k = 0; k < n; k++) {
+    if (!usedtype[type[list[k]]]) continue;
     const double *c = clump[list[k]];
     buf[m++] = c[0];
     buf[m++] = c[1];
@@ -821,8 +832,10 @@ int PairGranularClump::pack_forward_comm(int n, int *list, double *buf, int, int
 
 void PairGranularClump::unpack_forward_comm(int n, int first, double *buf)
 {
+  const int *type = atom->type;
   int m = 0;
   for (int i = first; i < first + n; i++) {
+    if (!usedtype[type[i]]) continue;
     clump[i][0] = buf[m++];
     clump[i][1] = buf[m++];
     clump[i][2] = buf[m++];

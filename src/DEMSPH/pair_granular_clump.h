@@ -87,6 +87,9 @@ class PairGranularClump : public Pair {
   void timestep_limit();
   double **sph;    // per local+ghost body: sphere centres (2 x 3), sphere radius, count
   int maxsph;
+  // per type: 1 if this style has coefficients for it (in pair hybrid the types it leaves
+  // to other sub-styles, e.g. SPH particles, get no sphere data and no clump-axis comm)
+  std::vector<char> usedtype;
   void sphere_data(const DEMSPH::ClumpView &cv, int i, double *s) const;
   int contact_pair(int i, int j, const double *si, const double *sj, double *hist,
                    int hist_update, int want_energy, double *fi, double *ti, double *tj,

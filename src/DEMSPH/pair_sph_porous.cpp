@@ -80,6 +80,9 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   hold_eng = 0.0;
   for (double &vv : hold_virial) vv = 0.0;
   vbuf = nullptr;
+  nsolid = nullptr;
+  nmax_part = 0;
+  part_stale = 1;
   listhalf = nullptr;
   nmax_grain = 0;
   comm_stage = COMM_FIELDS;
@@ -97,6 +100,7 @@ PairSPHPorous::~PairSPHPorous()
   memory->destroy(gforce);
   memory->destroy(vbuf);
   memory->destroy(fbuf);
+  memory->destroy(nsolid);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -395,11 +399,48 @@ double PairSPHPorous::init_one(int i, int j)
 
 /* ---------------------------------------------------------------------- */
 
+/* ----------------------------------------------------------------------
+   after each neighbor list build: every row of the full list reordered so that the
+   neighbours of role SOLID come first (nsolid[i] of them); the passes over SPH neighbours
+   then start at nsolid[i], those over grains stop there (the order within a row is free:
+   only this style and fix sph/drag read the list, and neither cares)
+------------------------------------------------------------------------- */
+
+void PairSPHPorous::partition_rows()
+{
+  if (atom->nmax > nmax_part) {
+    nmax_part = atom->nmax;
+    memory->destroy(nsolid);
+    memory->create(nsolid, nmax_part, "pair:nsolid");
+  }
+  const int *type = atom->type;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    int a = 0;
+    for (int jj = 0; jj < jnum; jj++)
+      if (role[type[jlist[jj] & NEIGHMASK]] == SOLID) {
+        const int t = jlist[a];
+        jlist[a++] = jlist[jj];
+        jlist[jj] = t;
+      }
+    nsolid[i] = a;
+  }
+  part_stale = 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
 void PairSPHPorous::compute(int eflag, int vflag)
 {
   // every N > 1: between full evaluations (steps that are multiples of N, and the set-up of
   // every run) the forces of the last full evaluation are added again, and its global energy
   // and virial are reported
+  // a neighbor list build on this step (or a run's set-up, which always builds them): the
+  // rows are partitioned again at the next full evaluation (neighbor->ncalls is reset by
+  // every run's set-up, so it cannot tell builds apart; this style runs on every step)
+  if (update->setupflag || neighbor->ago == 0) part_stale = 1;
   if (every > 1 && hold_ready && !update->setupflag && update->ntimestep % every != 0) {
     ev_init(eflag, vflag);
     double **fa = atom->f;
@@ -451,6 +492,8 @@ void PairSPHPorous::compute(int eflag, int vflag)
   const double cutsq_k = kernel.cutsq;
   const double w0 = kernel.w(0.0);
 
+  if (part_stale) partition_rows();
+
   // pass 1: superficial density, porosity, pressure of fluid and boundary particles
   double nclamp = 0.0, nfluid = 0.0, nnegative = 0.0;
   // open boundaries (fix sph/open): particles it marks get its pressure instead of Tait's
@@ -478,20 +521,22 @@ void PairSPHPorous::compute(int eflag, int vflag)
     // with wall extrapolate, pass 1b sets the density and pressure of a boundary particle:
     // only its porosity (the grains in reach) is summed here
     const int sum_sph = !(ri == BOUNDARY && wall_extrapolate);
-    for (int jj = 0; jj < jnum; jj++) {
+    const int ns = nsolid[i];
+    for (int jj = 0; jj < ns; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const int rj = role[type[j]];
-      if (rj == SOLID) {
-      } else if (!sum_sph || (rj != FLUID && rj != BOUNDARY))
-        continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cutsq_k) continue;
-      const double w = kernel.w(sqrt(rsq));
-      if (rj == SOLID)
-        solid += volume(j) * w;
-      else
-        rsum += w;
+      solid += volume(j) * kernel.w(sqrt(rsq));
+    }
+    for (int jj = sum_sph ? ns : jnum; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int rj = role[type[j]];
+      if (rj != FLUID && rj != BOUNDARY) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cutsq_k) continue;
+      rsum += kernel.w(sqrt(rsq));
     }
     double e = 1.0 - solid;
     if (e < epsmin) {
@@ -533,7 +578,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
       double num = 0.0, den = 0.0;
       int *jlist = firstneigh[i];
       const int jnum = numneigh[i];
-      for (int jj = 0; jj < jnum; jj++) {
+      for (int jj = nsolid[i]; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
         if (role[type[j]] != FLUID) continue;
         const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
@@ -583,7 +628,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
     DEMSPH::CorrectedGradient cg;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
+    for (int jj = nsolid[i]; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const int rj = role[type[j]];
       if (rj != FLUID && rj != BOUNDARY) continue;
@@ -622,7 +667,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
     double fx = 0.0, fy = 0.0, fz = 0.0;
     const double vk = volume(i);
     double num = 0.0, den = 0.0;
-    for (int jj = 0; jj < jnum; jj++) {
+    for (int jj = nsolid[i]; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const int rj = role[type[j]];
       if (rj != FLUID && rj != BOUNDARY) continue;
@@ -661,9 +706,9 @@ void PairSPHPorous::compute(int eflag, int vflag)
       int *jlist = firstneigh[i];
       const int jnum = numneigh[i];
       double fx = 0.0, fy = 0.0, fz = 0.0;
-      for (int jj = 0; jj < jnum; jj++) {
+      for (int jj = 0; jj < nsolid[i]; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
-        if (j < nlocal || role[type[j]] != SOLID) continue;
+        if (j < nlocal) continue;
         const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
         const double rsq = dx * dx + dy * dy + dz * dz;
         if (rsq >= cutsq_k) continue;

@@ -66,6 +66,12 @@ class PairSPHPorous : public Pair {
 
   class NeighList *listhalf;       // half list for the SPH pair forces (list: the full one)
   double *vbuf;                    // per atom: SPH volume m / rhobar (0 for grains)
+  // the full list's rows partitioned once per neighbor list build: the SOLID neighbours
+  // first (nsolid[i] of them), then the SPH ones, so that each pass walks only its part
+  int *nsolid;
+  int nmax_part;
+  int part_stale;                  // 1: the list was built since the last partition
+  void partition_rows();
   double **gforce;                 // per atom: corrected pressure gradient G of SPH particles
   int nmax_grain;
   enum { COMM_FIELDS = 0, COMM_GRAIN = 1 };
