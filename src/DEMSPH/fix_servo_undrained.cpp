@@ -151,6 +151,7 @@ void FixServoUndrained::init()
   role = nullptr;
   neval = nullptr;
   pmean_neval = -1.0;
+  pmean_natoms = -1;
   auto *sph = dynamic_cast<PairSPHPorous *>(force->pair_match("sph/porous", 0));
   if (sph) {
     int dim = 0, flag = 0, cols = 0;
