@@ -238,9 +238,12 @@ def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
     pressure |u| < 5 % of sigma3 (measured down to -2.5 kPa: the fluid lags the dilation);
     fluid mass inside + deleted - created = the initial to 1e-12 relative (printed with 15
     digits); the dense specimen draws fluid in (V_out < 0) for at least a quarter of its
-    volume gain -dV.  Measured V_out / -dV at 5 %: 0.52 (1 rank, the bench's restart) and 1.32
-    (this fixture, 2 ranks: within 5 % of -dV up to 3.3 %, then the buffer's refill by
-    *inflow* overshoots); examples/triaxial_undrained/README.md.  A sealed base (no inflow,
+    volume gain -dV.  Measured V_out / -dV at 5 %: 0.52 (1 rank, every 20, the bench's
+    restart) and 1.47 (this fixture, 2 ranks, every auto, 22 Dec 2026; 1.46 at dx 3.5 mm):
+    the output's dV_f column shows the SPH fluid's own volume growing 2.4 times as fast as
+    the pore volume (fluid moving into the band next to the membrane, where the kernel
+    porosity is 0.63-0.73), not the EOS storage (-0.92 of -dV, the other way); not resolved,
+    examples/triaxial_undrained/README.md.  A sealed base (no inflow,
     V_out = 0) fails the last assertion (by construction; not run).  About 40 s with the
     fixture."""
     info = cons["info"]
@@ -264,12 +267,13 @@ def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
     print("q bins dry / saturated drained (kPa)", (b / 1e3).round(1).tolist())
     assert np.all(np.abs(b[:, 1] / b[:, 0] - 1) < 0.12), b
     assert abs(b[:, 1].sum() / b[:, 0].sum() - 1) < 0.06, b
-    # columns of the drained output: ... u 5, V_out 8, dV 9, mass deleted 14, created 15, inside 16
+    # columns of the drained output: ... u 5, V_out 8, dV 9, mass deleted 14, created 15, inside 16,
+    # dV_f 18, stored 19, dV_sph 20
     assert np.abs(sat[:, 5]).max() < 0.05 * 50e3
     m = sat[:, 16] + sat[:, 14] - sat[:, 15]
     assert np.allclose(m, m[0], rtol=1e-12, atol=0)
     vout, dv = sat[-1, 8], sat[-1, 9]
-    print("V_out", vout, "-dV", -dv)
+    print("V_out", vout, "-dV", -dv, "dV_f", sat[-1, 18], "stored", sat[-1, 19], "dV_sph", sat[-1, 20])
     assert dv > 0 and vout < -0.25 * dv
 
 
