@@ -34,6 +34,20 @@ namespace DEMSPH {
     return (rhobar > 0.0) ? m / rhobar : 0.0;
   }
 
+  // the factor 1 / A_k by which pair sph/porous (porosity normalized) spreads grain k's volume
+  // over the fluid particles in its reach: A_k = sum_f V_f W_kf is the part of the grain's
+  // kernel inside the fluid (1 in the bulk, about 1/2 for a grain at a plane wall; walls hold
+  // no grain volume), so that the weights V_f W_kf / A_k sum to one.  A_k is kept at least
+  // ASHARE_MIN = 0.25 (a quarter support: a grain in the edge of two walls; a grain with less
+  // fluid around it, at the edge of the fluid, counts with a part of its volume instead of
+  // loading it all onto a few particles); no fluid in reach: 0 (the grain is not counted)
+  constexpr double ASHARE_MIN = 0.25;
+  inline double grain_share(double a)
+  {
+    if (!(a > 0.0)) return 0.0;
+    return 1.0 / ((a > ASHARE_MIN) ? a : ASHARE_MIN);
+  }
+
   // background pressure of 'pback auto': the Tait stiffness B = rho0 c0^2 / 7, so that
   // p = B (rho / (eps rho0))^7 >= 0 for every density: SPH's tensile instability (Swegle et
   // al. 1995: negative pressure with the symmetric pressure force) cannot start, and the

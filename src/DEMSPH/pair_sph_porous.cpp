@@ -5,12 +5,15 @@
      sigma_i  = sum_j W_ij,  rhobar_i = m_i sigma_i     (number-density summation, Hu & Adams
                                                        2006: the volume V_i = m_i / rhobar_i
                                                        = 1 / sigma_i does not depend on masses)
-     eps_i    = 1 - sum_k V_k W_ik,  clamped to [epsmin, 1]
+     eps_i    = 1 - sum_k V_k W_ik / A_k,  clamped to [epsmin, 1];  A_k = sum_f W_kf / sigma_f
+                                   over the fluid particles f (porosity normalized: each
+                                   grain's volume is spread over the fluid in its reach,
+                                   walls hold none); A_k = 1 with porosity plain (default)
      p_i      = B [ (rhobar_i / (eps_i rho0))^7 - 1 ] + pback,  B = c0^2 rho0 / 7
      G_i      = L_i^-1 sum_j V_j (p_j - p_i) grad_i W_ij  (corrected gradient, demsph_interp.h)
      F_i      = - sum_j V_i V_j (p_i + p_j) grad_i W_ij  - sum_j m_i m_j Pi_ij grad_i W_ij
                 + sum_k V_k W_ik V_i G_i                   (the grains' share, below)
-     F_k      = - V_k sum_j V_j W_kj G_j
+     F_k      = - V_k sum_j V_j W_kj G_j / A_k     (normalized: fluid j only, sum_j V_j W_kj / A_k = 1)
    -V_i grad p is the pressure force on the mixture volume V_i of particle i; the grains in its
    kernel take the share sum_k V_k W_ik = 1 - eps_i of it, each grain k its V_k W_ik, so the
    fluid keeps -eps_i V_i grad p = -(m_i / rho_f,i) grad p (eq. 12: at rest grad p = rho_f g
@@ -71,6 +74,7 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   warned_tensile = 0;
   amax = 0.0;
   gforce = nullptr;
+  sbuf = nullptr;
   fbuf = nullptr;
   nmax_fbuf = 0;
   every = 1;
@@ -98,6 +102,7 @@ PairSPHPorous::~PairSPHPorous()
 {
   delete[] pvector;
   memory->destroy(gforce);
+  memory->destroy(sbuf);
   memory->destroy(vbuf);
   memory->destroy(fbuf);
   memory->destroy(nsolid);
@@ -130,6 +135,8 @@ void PairSPHPorous::grow_grain()
   nmax_grain = atom->nmax;
   memory->destroy(gforce);
   memory->create(gforce, nmax_grain, 3, "pair:gradp");
+  memory->destroy(sbuf);
+  memory->create(sbuf, nmax_grain, "pair:sbuf");
   memory->destroy(vbuf);
   memory->create(vbuf, nmax_grain, "pair:vbuf");
 }
@@ -146,6 +153,7 @@ void PairSPHPorous::set_defaults()
   pback = 0.0;
   pback_auto = 1;    // default: pback auto (rho0 c0^2 / 100); pback 0 for the bare Tait law
   wall_extrapolate = 0;
+  eps_normalized = 0;
   gvec[0] = gvec[1] = gvec[2] = 0.0;
   lambda_set = 0;
   visc_all = 1;
@@ -158,7 +166,8 @@ void PairSPHPorous::set_defaults()
 /* ----------------------------------------------------------------------
    pair_style sph/porous h H rho0 R c0 C mu MU [lambda L] [alpha A] [viscosity all|approaching]
                          [wall summation|extrapolate] [gravity gx gy gz] [pback P]
-                         [epsmin E] [property NAME|none] [dtcheck error|warn|no] [every N]
+                         [epsmin E] [porosity normalized|plain] [property NAME|none]
+                         [dtcheck error|warn|no] [every N]
 ------------------------------------------------------------------------- */
 
 void PairSPHPorous::settings(int narg, char **arg)
@@ -213,6 +222,10 @@ void PairSPHPorous::settings(int narg, char **arg)
       epsmin = utils::numeric(FLERR, val, false, lmp);
       if (epsmin <= 0.0 || epsmin > 1.0)
         error->all(FLERR, "Illegal pair_style sph/porous epsmin {}: must be in (0,1]", val);
+    } else if (strcmp(kw, "porosity") == 0) {
+      if (strcmp(val, "normalized") == 0) eps_normalized = 1;
+      else if (strcmp(val, "plain") == 0) eps_normalized = 0;
+      else error->all(FLERR, "Illegal pair_style sph/porous porosity {}: must be normalized or plain", val);
     } else if (strcmp(kw, "dtcheck") == 0) {
       dtcheck = DEMSPH::parse_dtcheck(lmp, "pair_style sph/porous", val);
     } else if (strcmp(kw, "every") == 0) {
@@ -493,6 +506,64 @@ void PairSPHPorous::compute(int eflag, int vflag)
   const double w0 = kernel.w(0.0);
 
   if (part_stale) partition_rows();
+  grow_grain();
+
+  // pass 0 (porosity normalized): the part of each grain's kernel inside the fluid,
+  //   A_k = sum_f V_f W_kf,  V_f = 1 / sigma_f (the fluid particles' volumes),
+  // so that the grain's volume V_k is spread over the fluid particles in its reach with the
+  // weights V_f W_kf / A_k, which sum to one: a wall holds no grain volume (a fluid particle
+  // next to a wall no longer counts the kernel's reach into the wall as pore space), the
+  // solid volume of the fluid's porosity field is the grains' to round-off, and a grain takes
+  // all of its Archimedes force from the fluid.  sbuf holds 1 / A_k of each grain (local and
+  // ghost), 1 elsewhere; A_k is kept at least ASHARE_MIN (a grain at the edge of the fluid)
+  double *ainv = sbuf;
+  if (eps_normalized) {
+    const int nall0 = atom->nlocal + atom->nghost;
+    for (int k = 0; k < nall0; k++) ainv[k] = 1.0;
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      if (role[type[i]] != FLUID) continue;
+      double sig = w0;
+      int *jlist = firstneigh[i];
+      const int jnum = numneigh[i];
+      for (int jj = nsolid[i]; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const int rj = role[type[j]];
+        if (rj != FLUID && rj != BOUNDARY) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k) continue;
+        sig += kernel.w(sqrt(rsq));
+      }
+      ainv[i] = 1.0 / sig;    // the fluid particle's volume, for the grains' A_k
+    }
+    comm_stage = COMM_SCALAR;
+    comm->forward_comm(this);
+    for (int ii = 0; ii < inum; ii++) {
+      const int k = ilist[ii];
+      if (role[type[k]] != SOLID) continue;
+      double a = 0.0;
+      int *jlist = firstneigh[k];
+      const int jnum = numneigh[k];
+      for (int jj = nsolid[k]; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (role[type[j]] != FLUID) continue;
+        const double dx = x[k][0] - x[j][0], dy = x[k][1] - x[j][1], dz = x[k][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k) continue;
+        a += ainv[j] * kernel.w(sqrt(rsq));
+      }
+      ainv[k] = DEMSPH::grain_share(a);
+    }
+    // the fluid particles' volumes are no longer needed: 1 for every non-grain, then 1 / A_k
+    // of the ghost grains
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      if (role[type[i]] != SOLID) ainv[i] = 1.0;
+    }
+    comm_stage = COMM_SCALAR;
+    comm->forward_comm(this);
+  }
 
   // pass 1: superficial density, porosity, pressure of fluid and boundary particles
   double nclamp = 0.0, nfluid = 0.0, nnegative = 0.0;
@@ -527,7 +598,9 @@ void PairSPHPorous::compute(int eflag, int vflag)
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cutsq_k) continue;
-      solid += volume(j) * kernel.w(sqrt(rsq));
+      // normalized: a fluid particle takes V_k W_ik / A_k of grain k; the walls' porosity
+      // (only read by fix sph/drag, and by the Tait pressure of wall summation) stays plain
+      solid += volume(j) * kernel.w(sqrt(rsq)) * ((eps_normalized && ri == FLUID) ? ainv[j] : 1.0);
     }
     for (int jj = sum_sph ? ns : jnum; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -575,7 +648,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
     for (int ii = 0; ii < inum; ii++) {
       const int i = ilist[ii];
       if (role[type[i]] != BOUNDARY) continue;
-      double num = 0.0, den = 0.0;
+      double num = 0.0, den = 0.0, enum_ = 0.0;
       int *jlist = firstneigh[i];
       const int jnum = numneigh[i];
       for (int jj = nsolid[i]; jj < jnum; jj++) {
@@ -588,6 +661,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
         const double rhof = rho[j] / eps[j];
         num += (pf[j] + rhof * (gvec[0] * dx + gvec[1] * dy + gvec[2] * dz)) * w;
         den += w;
+        enum_ += eps[j] * w;
       }
       if (!(den > 0.0)) {
         // no fluid within 2h: no pressure to extrapolate; volume 0 keeps it out of every sum
@@ -600,6 +674,10 @@ void PairSPHPorous::compute(int eflag, int vflag)
       const double arg = MAX((p - pback) / B + 1.0, 1.0e-3);
       pf[i] = p;
       rho[i] = rho0 * pow(arg, 1.0 / 7.0);
+      // porosity normalized: a wall particle reports the porosity of the fluid next to it
+      // (the same weights) instead of the kernel's reach into the wall, for fix sph/drag,
+      // which interpolates it at the grains
+      if (eps_normalized && eps[i] < 1.0) eps[i] = MIN(enum_ / den, 1.0 - 1.0e-12);
     }
     comm_stage = COMM_FIELDS;
     comm->forward_comm(this);
@@ -625,6 +703,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
     const int ri = role[type[i]];
     gf[i][0] = gf[i][1] = gf[i][2] = 0.0;
     if ((ri != FLUID && ri != BOUNDARY) || !(eps[i] < 1.0)) continue;
+    if (eps_normalized && ri == BOUNDARY) continue;    // normalized: walls take no grain share
     DEMSPH::CorrectedGradient cg;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
@@ -665,7 +744,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
-    const double vk = volume(i);
+    const double vk = eps_normalized ? volume(i) * ainv[i] : volume(i);    // normalized: V_k / A_k
     double num = 0.0, den = 0.0;
     for (int jj = nsolid[i]; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -677,6 +756,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
       const double vw = vol(j) * kernel.w(sqrt(rsq));
       num += vw * pf[j];
       den += vw;
+      if (eps_normalized && rj == BOUNDARY) continue;    // the fluid carries the whole share
       const double c = -vk * vw;
       const double ex = c * gf[j][0], ey = c * gf[j][1], ez = c * gf[j][2];
       fx += ex;
@@ -712,7 +792,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
         const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
         const double rsq = dx * dx + dy * dy + dz * dz;
         if (rsq >= cutsq_k) continue;
-        const double c = volume(j) * kernel.w(sqrt(rsq)) * vi;
+        const double c = (eps_normalized ? volume(j) * ainv[j] : volume(j)) * kernel.w(sqrt(rsq)) * vi;
         const double ex = c * gf[i][0], ey = c * gf[i][1], ez = c * gf[i][2];
         fx += ex;
         fy += ey;
@@ -866,6 +946,10 @@ int PairSPHPorous::pack_forward_comm(int n, int *list, double *buf, int, int *)
     }
     return m;
   }
+  if (comm_stage == COMM_SCALAR) {
+    for (int k = 0; k < n; k++) buf[m++] = sbuf[list[k]];
+    return m;
+  }
   for (int k = 0; k < n; k++) {
     const int j = list[k];
     buf[m++] = rho[j];
@@ -884,6 +968,10 @@ void PairSPHPorous::unpack_forward_comm(int n, int first, double *buf)
   if (comm_stage == COMM_GRAIN) {
     for (int i = first; i < first + n; i++)
       for (int c = 0; c < 3; c++) gforce[i][c] = buf[m++];
+    return;
+  }
+  if (comm_stage == COMM_SCALAR) {
+    for (int i = first; i < first + n; i++) sbuf[i] = buf[m++];
     return;
   }
   for (int i = first; i < first + n; i++) {
@@ -916,22 +1004,22 @@ void PairSPHPorous::write_restart_settings(FILE *fp)
   double d[12] = {h, rho0, c0, mu, lambda, epsmin, B, pback, gvec[0], gvec[1], gvec[2], alpha};
   // the clump property: kept only if it was given explicitly (length 0 otherwise)
   const std::string prop = geom.is_explicit() ? geom.property() : std::string();
-  int n[6] = {lambda_set, visc_all, dtcheck, wall_extrapolate, (int) prop.size(), every};
+  int n[7] = {lambda_set, visc_all, dtcheck, wall_extrapolate, (int) prop.size(), every, eps_normalized};
   fwrite(d, sizeof(double), 12, fp);
-  fwrite(n, sizeof(int), 6, fp);
+  fwrite(n, sizeof(int), 7, fp);
   if (n[4]) fwrite(prop.c_str(), sizeof(char), n[4], fp);
 }
 
 void PairSPHPorous::read_restart_settings(FILE *fp)
 {
   double d[12];
-  int n[6];
+  int n[7];
   if (comm->me == 0) {
     utils::sfread(FLERR, d, sizeof(double), 12, fp, nullptr, error);
-    utils::sfread(FLERR, n, sizeof(int), 6, fp, nullptr, error);
+    utils::sfread(FLERR, n, sizeof(int), 7, fp, nullptr, error);
   }
   MPI_Bcast(d, 12, MPI_DOUBLE, 0, world);
-  MPI_Bcast(n, 6, MPI_INT, 0, world);
+  MPI_Bcast(n, 7, MPI_INT, 0, world);
   std::vector<char> prop(n[4] + 1, '\0');
   if (n[4] > 0) {
     if (comm->me == 0) utils::sfread(FLERR, prop.data(), sizeof(char), n[4], fp, nullptr, error);
@@ -941,6 +1029,7 @@ void PairSPHPorous::read_restart_settings(FILE *fp)
   h = d[0], rho0 = d[1], c0 = d[2], mu = d[3], lambda = d[4], epsmin = d[5], B = d[6], pback = d[7];
   gvec[0] = d[8], gvec[1] = d[9], gvec[2] = d[10], alpha = d[11];
   lambda_set = n[0], visc_all = n[1], dtcheck = n[2], wall_extrapolate = n[3], every = n[5];
+  eps_normalized = n[6];
   if (n[4] > 0) geom.parse(prop.data());
   ensure_hold();
 }

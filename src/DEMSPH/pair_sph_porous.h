@@ -56,6 +56,9 @@ class PairSPHPorous : public Pair {
   double hold_eng, hold_virial[6];
   double **fbuf;                   // every > 1: this style's forces of a full evaluation    // dtcheck: DEMSPH::DTCHECK_NO, _WARN, _ERROR
   int wall_extrapolate;            // boundary pressure: 0 summation + Tait, 1 extrapolated
+  int eps_normalized;              // porosity: each grain's volume spread over the fluid
+                                   // particles in reach with weights summing to one (1), or
+                                   // the plain kernel sum (0, the default)
   double gvec[3];                  // gravity for the extrapolated wall pressure
   int *role;                       // per type: NONE, FLUID, BOUNDARY, SOLID
   double B;                        // Tait stiffness c0^2 rho0 / gamma
@@ -73,8 +76,10 @@ class PairSPHPorous : public Pair {
   int part_stale;                  // 1: the list was built since the last partition
   void partition_rows();
   double **gforce;                 // per atom: corrected pressure gradient G of SPH particles
+  double *sbuf;                    // per atom, one value forward-communicated (COMM_SCALAR):
+                                   // 1/sigma of a fluid particle, then 1/A_k of a grain
   int nmax_grain;
-  enum { COMM_FIELDS = 0, COMM_GRAIN = 1 };
+  enum { COMM_FIELDS = 0, COMM_GRAIN = 1, COMM_SCALAR = 2 };
   int comm_stage;                  // which fields forward_comm carries
 
   void allocate();

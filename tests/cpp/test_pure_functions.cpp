@@ -455,6 +455,13 @@ int main()
     check_close("coplanar gradient is singular", flat.solve(g) ? 1.0 : 0.0, 0.0, 0.0);
     check_close("singular: the plain sum", g[0], flat.b[0], 1e-15);
     check_close("interp volume m/rhobar", interp_volume(2.0e-6, 500.0), 4.0e-9, 1e-15);
+    // porosity normalized: a grain at a plane wall (half its kernel in the fluid) gives its
+    // volume to the fluid with twice the kernel weights; below a quarter support at most 4;
+    // no fluid at all: not counted
+    check_close("grain share bulk", grain_share(1.0), 1.0, 1e-15);
+    check_close("grain share half support", grain_share(0.5), 2.0, 1e-15);
+    check_close("grain share clamp", grain_share(0.1), 1.0 / ASHARE_MIN, 1e-15);
+    check_close("grain share no fluid", grain_share(0.0), 0.0, 0.0);
   }
 
 
