@@ -154,3 +154,42 @@ def test_bad_porosity_value(tmp_path):
         assert "porosity shepard: must be normalized or plain" in str(exc.value)
     finally:
         L.close()
+
+
+def test_normalized_porosity_conserves_momentum_in_a_periodic_fluid(tmp_path):
+    """The MOMENTUM scene of test_sph_porous.py (moving grains in a periodic fluid, no walls)
+    with *porosity normalized*: every grain-particle exchange V_k W_kf V_f G_f / A_k is still
+    one antisymmetric pair force, so the total momentum stays at its initial value to
+    round-off (1e-12 of the momentum scale), and the porosity field holds the grains' volume
+    to round-off at the end of the run."""
+    from conftest import parse_thermo
+    from test_sph_porous import MOMENTUM
+    src = MOMENTUM.replace("pback 1000 property none", "pback 1000 property none porosity normalized")
+    assert "porosity normalized" in src
+    src = src.replace("d_demsph_pf d_demsph_eps modify", "d_demsph_pf d_demsph_eps mass d_demsph_rhobar type modify")
+    rows = parse_thermo(run_lmp(src, tmp_path, 1))
+    P = np.array([[r["v_px"], r["v_py"], r["v_pz"]] for r in rows])
+    ke = np.array([r["KinEng"] for r in rows])
+    scale = np.sqrt(2 * ke[0] * 1e-6 * 1728)
+    assert np.abs(P - P[0]).max() < 1e-12 * scale
+    d = read_dump(tmp_path / "final.dump")
+    f, g = d["type"] == 1, d["type"] == 2
+    V = d["mass"][f] / d["d_demsph_rhobar"][f]
+    solid = np.sum(V * (1 - d["d_demsph_eps"][f])) / (np.pi * 1.5e-3**3 / 6 * g.sum())
+    assert solid == pytest.approx(1.0, rel=1e-12, abs=0)
+
+
+def test_normalized_porosity_newton_off_gives_the_newton_on_forces(tmp_path):
+    """With newton_pair off each rank adds the reactions of its ghost grains itself (pass 2b,
+    with the ghosts' 1/A_k): the walled scene, 10 steps, newton off on 1, 2, 3 ranks against
+    newton on, 1 rank: the same forces to round-off."""
+    _, ref = walled(tmp_path / "ref", "porosity normalized", "run 10")
+    for np_, newton in ((1, "off"), (2, "off"), (3, "off")):
+        src = "newton " + newton + "\n" + WALLED.format(D=D, por="porosity normalized", more="run 10")
+        wd = tmp_path / f"n{np_}{newton}"
+        wd.mkdir()
+        run_lmp(src, wd, np_)
+        out = read_dump(wd / "final.dump")
+        for k in ("fx", "fy", "fz"):
+            np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-9 * np.abs(ref[k]).max(),
+                                       err_msg=f"{k}, {np_} ranks, newton {newton}")

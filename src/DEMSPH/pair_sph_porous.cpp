@@ -151,7 +151,7 @@ void PairSPHPorous::set_defaults()
   alpha = 1.0;    // default artificial viscosity (Monaghan 1992), see demsph_interp.h
   epsmin = 0.2;
   pback = 0.0;
-  pback_auto = 1;    // default: pback auto (rho0 c0^2 / 100); pback 0 for the bare Tait law
+  pback_auto = 1;    // default: pback auto (B = rho0 c0^2 / 7); pback 0 for the bare Tait law
   wall_extrapolate = 0;
   eps_normalized = 0;
   gvec[0] = gvec[1] = gvec[2] = 0.0;
