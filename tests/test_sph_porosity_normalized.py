@@ -1,7 +1,9 @@
 """pair sph/porous *porosity normalized*: each grain's volume spread over the fluid particles
 in its reach with weights that sum to one (eps_f = 1 - sum_k V_k W_kf / A_k, A_k = sum_f
 V_f W_kf), so that a wall, which holds no grains, no longer counts as pore space in the
-kernel of the fluid next to it (doc/pair_sph_porous.rst, "Porosity next to walls").
+kernel of the fluid next to it (doc/pair_sph_porous.rst, "Porosity next to walls": an
+experimental option, unstable in the undrained triaxial shear; these tests check what it
+promises: the solid volume, the porosity at a wall, momentum, ranks, newton, restart).
 
 Scene: spheres D = 2.4 mm on a simple cubic lattice of spacing 3 mm (porosity 1 - pi D^3 /
 (6 s^3) = 0.7319), the bottom layer touching a wall of boundary particles; fluid dx = 1.5 mm,
