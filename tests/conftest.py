@@ -149,6 +149,18 @@ def read_dump(path):
     return {c: data[:, i] for i, c in enumerate(cols)}
 
 
+def assert_same_run(a, b, xtol=1e-15, frel=1e-9, pf_rtol=1e-10, pf_atol=1e-9):
+    """Two dumps (read_dump) of one run on different rank counts: positions to xtol (m),
+    forces to frel of the largest |fx|, d_demsph_pf (if dumped) to pf_rtol / pf_atol (Pa)."""
+    for k in ("x", "y", "z"):
+        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=xtol)
+    fs = np.abs(a["fx"]).max()
+    for k in ("fx", "fy", "fz"):
+        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=frel * fs)
+    if "d_demsph_pf" in a:
+        np.testing.assert_allclose(a["d_demsph_pf"], b["d_demsph_pf"], rtol=pf_rtol, atol=pf_atol)
+
+
 def parse_thermo(log):
     """Thermo rows of a LAMMPS log as a list of dicts (all runs concatenated)."""
     rows, header = [], None

@@ -3,7 +3,8 @@ in its reach with weights that sum to one (eps_f = 1 - sum_k V_k W_kf / A_k, A_k
 V_f W_kf), so that a wall, which holds no grains, no longer counts as pore space in the
 kernel of the fluid next to it (doc/pair_sph_porous.rst, "Porosity next to walls": an
 experimental option, unstable in the undrained triaxial shear; these tests check what it
-promises: the solid volume, the porosity at a wall, momentum, ranks, newton, restart).
+promises: the solid volume, the porosity at a wall, momentum, ranks, newton, restart; its bad
+value is in test_sph_porous.py's BAD).
 
 Scene: spheres D = 2.4 mm on a simple cubic lattice of spacing 3 mm (porosity 1 - pi D^3 /
 (6 s^3) = 0.7319), the bottom layer touching a wall of boundary particles; fluid dx = 1.5 mm,
@@ -12,7 +13,7 @@ walls 2h thick below z = 0 and above z = 18 mm, periodic in x and y."""
 import numpy as np
 import pytest
 
-from conftest import new_lammps, read_dump, run_lmp
+from conftest import assert_same_run, new_lammps, read_dump, run_lmp
 
 D = 2.4e-3
 S = 3.0e-3
@@ -112,12 +113,7 @@ def test_normalized_porosity_same_on_ranks(tmp_path, nprocs):
     porosities 1.1e-15."""
     _, a = walled(tmp_path / "np1", "porosity normalized", "run 100")
     _, b = walled(tmp_path / "npn", "porosity normalized", "run 100", nprocs)
-    for k in ("x", "y", "z"):
-        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-15)
-    fs = np.abs(a["fz"]).max()
-    for k in ("fx", "fy", "fz"):
-        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-9 * fs)
-    np.testing.assert_allclose(a["d_demsph_pf"], b["d_demsph_pf"], rtol=1e-10, atol=1e-6)
+    assert_same_run(a, b)
     np.testing.assert_allclose(a["d_demsph_eps"], b["d_demsph_eps"], rtol=0, atol=1e-12)
 
 
@@ -145,17 +141,6 @@ write_dump all custom cont.dump id type x y z vx vy vz fx fy fz d_demsph_pf d_de
     for k in ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"):
         np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-12 * max(np.abs(ref[k]).max(), 1e-30))
     assert np.abs(plain["fz"] - ref["fz"]).max() > 1e-3 * np.abs(ref["fz"]).max()
-
-
-def test_bad_porosity_value(tmp_path):
-    L = new_lammps()
-    try:
-        L.commands_string("units si\natom_style sphere\nregion b block 0 1 0 1 0 1\ncreate_box 2 b\n")
-        with pytest.raises(Exception) as exc:
-            L.command("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 porosity shepard")
-        assert "porosity shepard: must be normalized or plain" in str(exc.value)
-    finally:
-        L.close()
 
 
 def test_normalized_porosity_conserves_momentum_in_a_periodic_fluid(tmp_path):

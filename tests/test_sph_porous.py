@@ -4,7 +4,7 @@ validations are still open (see the issue)."""
 import numpy as np
 import pytest
 
-from conftest import new_lammps, read_dump, run_lmp, union_volume
+from conftest import assert_same_run, new_lammps, read_dump, run_lmp, union_volume
 
 H = 2.0e-3          # smoothing length (support 2h = 4 mm)
 RHO0 = 1000.0
@@ -145,12 +145,7 @@ def test_ranks_give_same_result(tmp_path, nprocs):
     run_lmp(MOMENTUM, tmp_path / "npn", nprocs)
     a = read_dump(tmp_path / "np1" / "final.dump")
     b = read_dump(tmp_path / "npn" / "final.dump")
-    for k in ("x", "y", "z"):
-        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-15)
-    fs = np.abs(a["fx"]).max()
-    for k in ("fx", "fy", "fz"):
-        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-9 * fs)
-    np.testing.assert_allclose(a["d_demsph_pf"], b["d_demsph_pf"], rtol=1e-10, atol=1e-9)
+    assert_same_run(a, b)
 
 
 BASE = """
@@ -166,6 +161,8 @@ BAD = {
     "c0 <= 0": ("pair_style sph/porous h 1e-3 rho0 1000 c0 -1 mu 1e-3\n", "c0 -1: must be > 0"),
     "rho0 missing": ("pair_style sph/porous h 1e-3 c0 10 mu 1e-3\n", "missing rho0"),
     "mu negative": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu -1\n", "mu -1"),
+    "porosity bad value": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 porosity shepard\n",
+                           "porosity shepard: must be normalized or plain"),
     "unknown keyword": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 gamma 7\n",
                         "Unknown pair_style sph/porous keyword gamma"),
     "bad role": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\npair_coeff * * fluid water\n",

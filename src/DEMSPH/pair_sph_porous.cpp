@@ -536,6 +536,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
         sig += kernel.w(sqrt(rsq));
       }
       ainv[i] = 1.0 / sig;    // the fluid particle's volume, for the grains' A_k
+      vbuf[i] = sig;          // kept for pass 1 (its number density; vbuf is reset after it)
     }
     comm_stage = COMM_SCALAR;
     comm->forward_comm(this);
@@ -586,12 +587,14 @@ void PairSPHPorous::compute(int eflag, int vflag)
       rho[i] = eps[i] = pf[i] = 0.0;
       continue;
     }
-    double rsum = w0, solid = 0.0;    // number density sigma_i = sum_j W_ij
+    // number density sigma_i = sum_j W_ij (porosity normalized: summed by pass 0 already)
+    const int have_sigma = eps_normalized && ri == FLUID;
+    double rsum = have_sigma ? vbuf[i] : w0, solid = 0.0;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     // with wall extrapolate, pass 1b sets the density and pressure of a boundary particle:
     // only its porosity (the grains in reach) is summed here
-    const int sum_sph = !(ri == BOUNDARY && wall_extrapolate);
+    const int sum_sph = !(ri == BOUNDARY && wall_extrapolate) && !have_sigma;
     const int ns = nsolid[i];
     for (int jj = 0; jj < ns; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -686,7 +689,6 @@ void PairSPHPorous::compute(int eflag, int vflag)
   // pass 1c: pressure gradient G_j (corrected difference form, demsph_interp.h) of the
   // fluid and boundary particles that have a grain within 2h (eps < 1); zero elsewhere,
   // where no grain reads it
-  grow_grain();
   double **gf = gforce;
 
   // volume of an SPH particle in its pair sums and in every grain interpolation
