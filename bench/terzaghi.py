@@ -19,8 +19,9 @@ NP = 3          # grain layers above the drained plane (the porous platen)
           fluid, as centrifuge modellers use: the scaling factor against water is 320, so that
           c_v = k / (gamma_w (m_v + n / K_f)) ~ 0.03 m2/s and the consolidation of the 54 mm
           column takes ~ H^2 / c_v ~ 0.1 s ~ 2000 steps of 5e-5 s); drag fix sph/drag
-          (Ergun); drained top: fix sph/open plane z at H + h, pressure pback (the initial
-          pressure), buffer 2h.
+          (Ergun; open skip, its default: no drag on the platen grains beyond the plane);
+          drained top: fix sph/open plane z at H (three grain layers above it: the porous
+          platen), pressure pback (the initial pressure), buffer: all the fluid above it.
   k:      Darcy run on the same lattice in a fully periodic cube, fixed grains, body force b on
           the fluid: K = k / gamma_w = q / (rho_f b), q = fluid momentum / (rho0 V).
   m_v:    drained oedometric step of the same column without fluid (local damping 0.7):
@@ -217,6 +218,51 @@ run {steps}
     # the grains' drag balances the fluid's body force: check
     fb = rows[-1]["c_mf"] * b
     return dict(K=K, q=q, drag_over_body=rows[-1]["f_drag[3]"] / fb, wall_s=t, n=g["n"])
+
+
+def affine_storage(nc, strains=(1e-3, 2e-3), nprocs=1):
+    """The fluid's storage in the bed: the fully periodic cube of darcy() (grains and fluid at
+    rest), compressed along z by the strain e with every atom moved affinely (change_box
+    remap), so that no fluid moves relative to the grains.  Incompressible grains: the pore
+    volume falls by e V, so rho_f / rho0 = n / (n - e) and the Tait pressure rises by
+    B [(n / (n - e))^7 - 1] ~ K_f e / n: the storage n / K_f of c_v.  Returns, per strain,
+    the measured mean pressure rise of the fluid and that value."""
+    g = geometry()
+    L, dx = g["L"], g["L"] / nc
+    h = HDX * dx if HDX else H_SPH
+    n = g["n"]
+    B = RHO0 * C0**2 / 7
+    inp = HEAD.format(zb="p", L=L, zlo=0, zhi=L)
+    inp += GRAINS.format(a=g["a"], z0=0.5 * g["a"], L=L, nl=NCOL, D=D, rhos=RHO_S, zmon=-1)
+    inp += f"""
+lattice sc {dx} origin 0.5 0.5 0.5
+create_atoms 1 box
+group fluid type 1
+set group fluid diameter 1e-4
+set group fluid mass $({RHO0}*{dx}^3)
+""" + SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=B, kn=KN, dx=dx,
+                 roles="fluid boundary solid") + f"""
+set_sph fluid saturate density {RHO0}
+variable pa atom d_demsph_pf
+compute pf fluid reduce ave v_pa
+variable vol equal vol
+thermo_style custom step c_pf v_vol
+thermo_modify format float %.15g
+run 0
+"""
+    prev = 1.0
+    for e in strains:
+        inp += f"change_box all z scale {(1 - e) / prev!r} remap\nrun 0\n"
+        prev = 1 - e
+    with tempfile.TemporaryDirectory() as wd:
+        log, t = _run(inp, wd, nprocs)
+    rows = [r for r in _rows(log) if "c_pf" in r]
+    p0, V0 = rows[0]["c_pf"], rows[0]["v_vol"]
+    out = []
+    for r, e in zip(rows[1:], strains):
+        assert abs(1 - r["v_vol"] / V0 - e) < 1e-9
+        out.append(dict(e=e, dp=r["c_pf"] - p0, dp_theory=B * ((n / (n - e))**7 - 1), dp_linear=RHO0 * C0**2 * e / n))
+    return out
 
 
 CONS_SETUP = r"""

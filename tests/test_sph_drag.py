@@ -215,6 +215,77 @@ def test_buoyancy_of_a_fixed_grain_with_drag_on(tmp_path):
     assert abs(rows[-1]["f_drag[3]"]) < 0.01 * arch
 
 
+OPEN_SCENE = r"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+region box block 0 8e-3 0 8e-3 -1e-3 25e-3 units box
+create_box 2 box
+lattice sc 1e-3 origin 0.5 0.5 0.5
+region fl block 0 8e-3 0 8e-3 0 24e-3 units box
+create_atoms 1 region fl
+create_atoms 2 single 4.1e-3 3.9e-3 8.2e-3 units box
+create_atoms 2 single 4.2e-3 4.0e-3 16.3e-3 units box
+group fluid type 1
+group grains type 2
+set type 1 diameter 1e-4
+set type 1 mass 1e-6
+set type 2 diameter 1e-3
+set type 2 density 2650
+velocity grains set 0 0 -1e-4 units box
+pair_style sph/porous h 2e-3 rho0 1000 c0 10 mu 1e-3 property none
+pair_coeff * * fluid solid
+neighbor 3e-4 bin
+fix drag grains sph/drag ${open}
+fix open fluid sph/open plane z 12e-3 side above pressure $(1000*10^2/7)
+dump d grains custom 1 grains.dump id z f_drag[1] f_drag[2] f_drag[3] f_drag[4]
+thermo_style custom step f_drag[3] f_drag[6] f_drag[10]
+thermo_modify format float %.12g
+run 0
+"""
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_no_drag_beyond_an_open_plane(tmp_path, nprocs):
+    """Two grains (d = 1 mm) settling at 1e-4 m/s through fluid at rest, one below the plane of a
+    fix sph/open (z = 12 mm, the outside above) and one beyond it.  The outside is the
+    reservoir at the prescribed pressure, whose fluid is kinematic (its forces are discarded):
+    with open skip (the default) the grain beyond the plane has no drag and is counted in
+    output 10, the one inside has the drag of the law (Re = 0.1, eps ~ 0.97: Wen-Yu, within 10 % of
+    Stokes' 3 pi mu d U; measured 1.06 times it); open keep gives
+    both the drag (the behaviour before this keyword: in the Terzaghi column the platen grains
+    above the drained plane then carried up to ~40 % of the load by drag against the buffer,
+    doc/terzaghi.rst).  Drag and reaction add up to zero in both."""
+    out = {}
+    for mode in ("", "open keep"):
+        wd = tmp_path / (mode.replace(" ", "_") or "skip")
+        wd.mkdir()
+        log = run_lmp(OPEN_SCENE.replace("${open}", mode), wd, nprocs)
+        row = [r for r in parse_thermo(log) if "f_drag[10]" in r][-1]
+        out[mode] = (row, read_dump(wd / "grains.dump"))
+    row, d = out[""]
+    z = np.asarray(d["z"])
+    fz = np.asarray(d["f_drag[3]"])
+    inside, beyond = fz[z < 12e-3][0], fz[z > 12e-3][0]
+    print("skip: inside", inside, "beyond", beyond, row)
+    stokes = 3 * np.pi * 1e-3 * 1e-3 * 1e-4
+    assert inside == pytest.approx(stokes, rel=0.1)    # upward, on the settling grain
+    assert beyond == 0.0
+    assert row["f_drag[10]"] == 1.0
+    assert row["f_drag[3]"] == pytest.approx(inside, rel=1e-12)
+    assert row["f_drag[6]"] == pytest.approx(-row["f_drag[3]"], rel=1e-12, abs=1e-22)
+    rowk, dk = out["open keep"]
+    zk = np.asarray(dk["z"])
+    fzk = np.asarray(dk["f_drag[3]"])
+    print("keep:", fzk, rowk)
+    assert rowk["f_drag[10]"] == 0.0
+    assert fzk[zk < 12e-3][0] == pytest.approx(inside, rel=1e-12)
+    assert fzk[zk > 12e-3][0] == pytest.approx(stokes, rel=0.1)
+    assert rowk["f_drag[6]"] == pytest.approx(-rowk["f_drag[3]"], rel=1e-12)
+
+
 # ------------------------------------------------------------------ momentum, MPI, restart
 MOVING = r"""
 units si
@@ -389,6 +460,7 @@ SPH = "pair_style sph/porous h 2e-3 rho0 1000 c0 3 mu 1e-3 property none\npair_c
     (SPH + "fix d grains sph/drag diameter big\n", "diameter big"),
     (SPH + "fix d grains sph/drag transition soft\n", "transition soft"),
     (SPH + "fix d grains sph/drag dtcheck maybe\n", "dtcheck maybe"),
+    (SPH + "fix d grains sph/drag open close\n", "open close: must be skip or keep"),
     (SPH + "fix d grains sph/drag colour red\n", "Unknown fix sph/drag keyword colour"),
     (SPH + "fix d grains sph/drag mu\n", "needs a value"),
     (SPH.replace("comm_modify", "") + "comm_modify vel no\nfix d grains sph/drag\nrun 0\n", "comm_modify vel yes"),

@@ -27,11 +27,14 @@ def test_terzaghi_consolidation_against_the_series():
     steps, 2400 steps, T_v to 1.93).  Measured (bench/RESULTS_terzaghi.md): m_v = 4.7447e-6
     1/Pa (the lattice's springs in series to 2e-7), K = k/gamma_w = 1.548e-7 m2/(Pa s)
     (Kozeny-Carman with Ergun's 150: 1.66e-7), c_v = 0.02615 m2/s, u0 = 1603 Pa.
-    Tolerances (doc/terzaghi.rst): from T_v = 0.5 on, the base pore pressure within 8 % of u0
-    and the settlement within 7 % of its final value (measured 6.2 % and 5.4 %); from
-    T_v = 0.05 on, 45 % and 15 % (measured 38 % and 11 %: the early response lags the
-    series, the drained plane's kernel reach 2h is 30 % of H).  The fluid mass inside + the
-    mass expelled stays the initial mass to round-off."""
+    Tolerances (doc/terzaghi.rst): from T_v = 0.05 on, the base pore pressure within 25 % of
+    u0 and the settlement within 8 % of its final value (measured 20.1 % and 5.9 %: the early
+    response still lags the series); from T_v = 0.5 on, 12 % and 7 % (measured 9.6 % and
+    5.0 %; the largest late error is at T_v = 0.5, carried over from the early lag).  With
+    drag on the platen grains above the drained plane (fix sph/drag open keep, the
+    behaviour before 22 Dec 2026) the early errors were 38 % and 11 %, which this test
+    would fail.  The fluid mass inside + the mass expelled stays the initial mass to
+    round-off."""
     oed = terzaghi.oedometer()
     assert oed["S"] == pytest.approx(oed["S_lattice"], rel=1e-4)
     dk = terzaghi.darcy(6)
@@ -45,12 +48,25 @@ def test_terzaghi_consolidation_against_the_series():
     eS_late = np.max(np.abs(late[:, 3] - late[:, 4])) / (oed["m_v"] * res["g"]["zmon"] * terzaghi.DSIG)
     print({k: v for k, v in c.items() if k != "table"}, eu_late, eS_late, res["wall_s"])
     assert c["Tv_end"] > 1.5
-    assert eu_late < 0.08
+    assert eu_late < 0.12
     assert eS_late < 0.07
-    assert c["err_u"] < 0.45
-    assert c["err_S"] < 0.15
+    assert c["err_u"] < 0.25
+    assert c["err_S"] < 0.08
     m = np.array([r["c_mf"] + r["f_open[1]"] for r in res["rows"] if "f_open[1]" in r])
     assert np.max(np.abs(m - m[0])) < 1e-12 * m[0]
+
+
+def test_the_fluid_stores_n_over_Kf_in_the_bed():
+    """The storage term n/K_f of c_v, measured directly: the periodic bed of the Darcy run
+    (nc = 6) compressed along z by e = 1e-3 and 2e-3 with grains and fluid moved together
+    (no relative flow).  The pore volume falls by e V, so the Tait pressure rises by
+    B [(n/(n - e))^7 - 1] (K_f e/n to first order).  Measured: 0.9995 times that at both
+    strains (859.2 and 1733.2 Pa against 859.6 and 1734.0): the SPH fluid stores what the
+    theory's n/K_f says, so the early lag of doc/terzaghi.rst is not a storage error."""
+    out = terzaghi.affine_storage(6)
+    print(out)
+    for o in out:
+        assert o["dp"] == pytest.approx(o["dp_theory"], rel=3e-3)
 
 
 # ------------------------------------------------------------------ accounting scenes

@@ -8,6 +8,9 @@
      phi_j = omega_j W(x_s - x_j) / S_s                               (Shepard weights)
      u_s   = sum_j phi_j v_j,  eps_s = sum_j phi_j eps_j  (clamped to [epsclamp, 1])
      w     = u_s - v_s,  F_s = V_s coef(eps_s, |w|, d) w                (demsph_drag.h)
+   A grain point beyond the plane of a fix sph/open (in the outside, where the pore pressure
+   is prescribed) has no drag (open skip, the default): the outside is the reservoir of an
+   ideal drained platen, whose fluid is kinematic and whose reactions would be discarded.
    The grain gets F_s (and r_s x F_s about its centre), fluid particle j gets -phi_j F_s:
    sum_j phi_j = 1, so the interaction forces add up to zero to round-off.  Reactions on
    ghost fluid particles go to their owners by reverse communication.
@@ -40,7 +43,9 @@
 #include "error.h"
 #include "force.h"
 #include "group.h"
+#include "fix_sph_open.h"
 #include "memory.h"
+#include "modify.h"
 #include "neigh_list.h"
 #include "pair.h"
 #include "pair_sph_porous.h"
@@ -66,7 +71,7 @@ static const char cite_sun2013[] =
    fix ID group sph/drag [mu MU] [rhof RHO] [apply centre|spheres]
                          [diameter equivalent|sphere] [epsclamp E]
                          [transition sharp|smooth] [property NAME|none]
-                         [dtcheck error|warn|no]
+                         [dtcheck error|warn|no] [open skip|keep]
 ------------------------------------------------------------------------- */
 
 FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
@@ -82,6 +87,7 @@ FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
   transition = DEMSPH::DRAG_SHARP;
   dtcheck = DEMSPH::DTCHECK_ERROR;
   warned = 0;
+  open_skip = 1;
   idx_rho = idx_eps = -1;
   every = 1;
   idx_dhold = -1;
@@ -120,6 +126,10 @@ FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
       dtcheck = DEMSPH::parse_dtcheck(lmp, "fix sph/drag", val);
     } else if (strcmp(kw, "property") == 0) {
       geom.parse(val);
+    } else if (strcmp(kw, "open") == 0) {
+      if (strcmp(val, "skip") == 0) open_skip = 1;
+      else if (strcmp(val, "keep") == 0) open_skip = 0;
+      else error->all(FLERR, "Illegal fix sph/drag open {}: must be skip or keep", val);
     } else
       error->all(FLERR, "Unknown fix sph/drag keyword {}", kw);
     iarg += 2;
@@ -129,7 +139,7 @@ FixSPHDrag::FixSPHDrag(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "Fix sph/drag requires atom_style sphere (rmass, radius, omega, torque)");
 
   vector_flag = 1;
-  size_vector = 9;
+  size_vector = 10;
   global_freq = 1;
   extvector = 0;
   peratom_flag = 1;
@@ -224,6 +234,14 @@ void FixSPHDrag::init()
                group->names[igroup], all[0]);
   if (!all[1]) error->all(FLERR, "Fix sph/drag group {} contains no grains", group->names[igroup]);
 
+  // open boundaries: grain points beyond their planes get no drag (open skip)
+  opens.clear();
+  if (open_skip)
+    for (auto *f : modify->get_fix_by_style("^sph/open$")) {
+      auto *fo = dynamic_cast<FixSPHOpen *>(f);
+      if (fo) opens.push_back(fo);
+    }
+
   // no list of its own: the fix reads pair sph/porous's full list (cutoff 2h + a_max for
   // grain-fluid pairs), built every step before the pair and this fix run, at no extra cost
 }
@@ -302,6 +320,10 @@ void FixSPHDrag::post_force(int vflag)
       double r[3] = {0.0, 0.0, 0.0};
       if (npt == 2) cv.offset(i, s, r);
       const double xs[3] = {x[i][0] + r[0], x[i][1] + r[1], x[i][2] + r[2]};
+      if (beyond_open(xs)) {
+        totals[10] += 1.0;
+        continue;
+      }
 
       // pass 1: Shepard sums; the fluid neighbours and their weights are kept for pass 2
       double S = 0.0, u[3] = {0.0, 0.0, 0.0}, e = 0.0;
@@ -453,6 +475,17 @@ void FixSPHDrag::check_dt(double dtlocal)
   warned = 1;
 }
 
+/* ----------------------------------------------------------------------
+   a grain point in the outside of a fix sph/open (beyond its plane) has no drag
+------------------------------------------------------------------------- */
+
+bool FixSPHDrag::beyond_open(const double *xs) const
+{
+  for (const auto *fo : opens)
+    if (fo->outside(xs) > 0.0) return true;
+  return false;
+}
+
 /* ---------------------------------------------------------------------- */
 
 double FixSPHDrag::compute_vector(int n)
@@ -460,13 +493,16 @@ double FixSPHDrag::compute_vector(int n)
   if (!totals_done) {
     MPI_Allreduce(totals, totals_all, 9, MPI_DOUBLE, MPI_SUM, world);
     MPI_Allreduce(&totals[9], &totals_all[9], 1, MPI_DOUBLE, MPI_MIN, world);
+    MPI_Allreduce(&totals[10], &totals_all[10], 1, MPI_DOUBLE, MPI_SUM, world);
     totals_done = 1;
   }
-  // 0-2 drag on grains, 3-5 reaction on fluid, 6 mean slip speed, 7 clamp events, 8 dt limit
+  // 0-2 drag on grains, 3-5 reaction on fluid, 6 mean slip speed, 7 clamp events, 8 dt
+  // limit, 9 grain points beyond an open plane (no drag)
   if (n < 6) return totals_all[n];
   if (n == 6) return (totals_all[7] > 0.0) ? totals_all[6] / totals_all[7] : 0.0;
   if (n == 7) return totals_all[8];
-  return totals_all[9];
+  if (n == 8) return totals_all[9];
+  return totals_all[10];
 }
 
 /* ---------------------------------------------------------------------- */

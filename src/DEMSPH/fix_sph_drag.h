@@ -45,6 +45,8 @@ class FixSPHDrag : public Fix {
   int transition;              // DEMSPH::DRAG_SHARP or DRAG_SMOOTH
   int dtcheck;                 // DEMSPH::DTCHECK_NO, _WARN or _ERROR (default)
   int warned;
+  int open_skip;               // 1 (default): no drag on grain points beyond a fix sph/open plane
+  std::vector<const class FixSPHOpen *> opens;    // those fixes (found in init)
 
   class PairSPHPorous *pair;
   const DEMSPH::WendlandC2 *kernel;
@@ -59,7 +61,7 @@ class FixSPHDrag : public Fix {
                       // per-atom virial (6) of ghost fluid particles (vflag_atom only)
   int comm_size;      // values per atom in the reverse communication (4 or 10)
   double **fdrag;     // per atom (local): drag force on the grain (3), eps, |w|
-  double totals[10], totals_all[10];
+  double totals[11], totals_all[11];
   int totals_done;
   std::vector<int> jbuf;       // fluid neighbours of the current grain point
   std::vector<double> wbuf;    // and their weights omega_j W
@@ -67,6 +69,7 @@ class FixSPHDrag : public Fix {
 
   void grow();
   void check_dt(double);
+  bool beyond_open(const double *xs) const;
 };
 
 }    // namespace LAMMPS_NS

@@ -33,6 +33,8 @@ class FixSPHOpen : public Fix {
   double compute_vector(int) override;
   void write_restart(FILE *) override;
   void restart(char *) override;
+  // signed distance of a point beyond the plane (> 0: outside, in the buffer's half-space)
+  double outside(const double *x) const { return sign * (x[dim] - pos); }
 
  protected:
   int dim;            // 0, 1, 2: the plane is normal to x, y or z
@@ -57,7 +59,6 @@ class FixSPHOpen : public Fix {
   int setting_up;     // 1 in setup(): velocities are not reassigned
 
   enum { VEL_EXTRAPOLATE = 0, VEL_LINEAR = 1, VEL_FREE = 2 };
-  double outside(const double *x) const { return sign * (x[dim] - pos); }
   void mark();
   void refill();
 };
