@@ -188,6 +188,169 @@ def test_escape_is_detected(tmp_path):
     assert thermo_last(log)["c_tx[10]"] == 1
 
 
+def _push_through(tmp_path, extra, nsteps, nprocs=1):
+    """One grain (D = 4.5 mm) inside the membrane at mid-height, pushed outward by 20 N
+    (fix addforce) against a membrane without confining pressure (pressure 0: its grid
+    springs alone hold the grain), nodes and grain damped (Cundall 0.7)."""
+    x0 = R_IN - 2.25e-3 - 0.05e-3
+    tmp_path.mkdir()
+    body = FIX.replace("pressure 50e3", "pressure 0") + " " + extra + "\n" + CTX + f"""
+fix push grains addforce 20 0 0
+fix ig grains nve/clump damp 0.7
+fix im memb nve/clump damp 0.7
+variable gx equal x[{NCOL * NROW + 1}]
+compute fxa all reduce sum fx
+thermo_style custom step v_gx c_tx[10] c_fxa {'f_mb[1] f_mb[2]' if extra else ''}
+thermo_modify format float %.15g lost ignore
+thermo 200
+timestep 1e-6
+run {nsteps}
+# undamped steps (Cundall damping changes the forces in the integrator): the total force
+unfix ig
+unfix im
+fix ig grains nve/clump
+fix im memb nve/clump
+thermo 1
+run 5
+"""
+    return [r for r in parse_thermo(run_scene(tmp_path, body, [(x0, 0.0, 0.0241, 4.5e-3, 0.0, 0, 0, 1)], nprocs))
+            if "v_gx" in r]
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_backstop_holds_a_grain_pushed_through_the_membrane(tmp_path, nprocs):
+    """Without the backstop the 20 N push opens a cell of the grid (nodes 0.87 mm at 1.8 mm)
+    and the grain goes through: compute triaxial counts it as escaped from step 3600 on
+    (measured), and it leaves the box.  With backstop grains 5e6 the sphere is held where
+    it reaches beyond the membrane's outer face (one sphere held, overlap 1.5-3.5 um, i.e.
+    7-18 N of the 20, from step ~3800 on): no escape in 8000 steps while the membrane
+    tents outward around it.  The backstop's reactions on the nodes (shared by the three
+    nodes of the triangle, ghosts by reverse communication) balance its force on the grain:
+    the total force on all atoms is the applied 20 N to 1e-9 (the springs are internal
+    forces; measured on undamped steps, since Cundall damping changes the forces)."""
+    free = _push_through(tmp_path / "free", "", 4000, nprocs)
+    assert free[-1]["c_tx[10]"] == 1
+    held = _push_through(tmp_path / "held", "backstop grains 5e6", 8000, nprocs)
+    assert all(r["c_tx[10]"] == 0 for r in held)
+    late = [r for r in held if r["Step"] >= 5000]
+    print([(r["Step"], r["f_mb[1]"], r["f_mb[2]"], r["c_fxa"], r["v_gx"]) for r in late])
+    assert all(r["f_mb[1]"] == 1 for r in late)
+    assert all(1e-6 < r["f_mb[2]"] < 6e-6 for r in late)
+    # the undamped steps after the run: the backstop's force and reactions cancel
+    for r in held[-6:]:
+        assert r["c_fxa"] == pytest.approx(20.0, rel=1e-9)
+    assert held[-1]["v_gx"] < RC + 15e-3
+
+
+def test_backstop_does_nothing_in_ordinary_contact(tmp_path):
+    """A grain pressed against the membrane by 2 N (ordinary contact with its nodes) never
+    reaches beyond the outer face: the backstop holds nothing and the run is the same as
+    without it, to the last bit of the positions."""
+    x0 = R_IN - 2.25e-3 - 0.05e-3
+    dumps = {}
+    for name, extra in (("off", ""), ("on", "backstop grains 5e6")):
+        body = FIX.replace("pressure 50e3", "pressure 0") + " " + extra + "\n" + f"""
+fix push grains addforce 2 0 0
+fix ig grains nve/clump damp 0.7
+fix im memb nve/clump damp 0.7
+thermo_style custom step {'f_mb[1]' if extra else ''}
+thermo 500
+timestep 1e-6
+dump d all custom 2000 all.dump id x y z
+dump_modify d sort id format float %.17g
+run 2000
+"""
+        wd = tmp_path / name
+        wd.mkdir()
+        log = run_scene(wd, body, [(x0, 0.0, 0.0241, 4.5e-3, 0.0, 0, 0, 1)])
+        if extra:
+            assert all(r["f_mb[1]"] == 0 for r in parse_thermo(log) if "f_mb[1]" in r)
+        dumps[name] = (wd / "all.dump").read_text().split("ITEM: ATOMS")[-1]
+    assert dumps["on"] == dumps["off"]
+
+
+def _ray_inside(p, tris):
+    """Inside the closed membrane surface: a ray from p crosses the triangles (n, 3, 3) an
+    odd number of times (Moller-Trumbore, vectorised); radial ray and a second direction."""
+    t0, t1, t2 = tris[:, 0], tris[:, 1], tris[:, 2]
+    e1, e2 = t1 - t0, t2 - t0
+    res = []
+    rad = np.array([p[0], p[1], 0.0]) / np.hypot(p[0], p[1])
+    for d in (rad, np.array([np.cos(0.3) * rad[0] - np.sin(0.3) * rad[1],
+                             np.sin(0.3) * rad[0] + np.cos(0.3) * rad[1], 0.1])):
+        h = np.cross(d, e2)
+        a = (e1 * h).sum(1)
+        ok = np.abs(a) > 1e-20
+        f = 1.0 / np.where(ok, a, 1.0)
+        sv = p - t0
+        u = f * (sv * h).sum(1)
+        q = np.cross(sv, e1)
+        v = f * (q * d).sum(1)
+        t = f * (e2 * q).sum(1)
+        res.append(int(np.sum(ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0))) % 2 == 1)
+    return res
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_escapes_of_a_wrinkled_membrane_are_those_outside_its_surface(tmp_path, nprocs):
+    """A wrinkled membrane (every node moved radially by up to +-1.5 mm and along the ring by
+    up to 0.4 of a spacing, as the membrane draped over the dense Table-3 specimen, whose
+    node radii vary by 4 mm over a few columns) and 400 test grains near it.  The truth: a
+    grain is outside when its centre is outside the closed surface of the node triangles
+    (ray casting over all triangles, two directions that agree).  The mean radius of the
+    four nodes of the cell a grain lies in (compute triaxial's former test) is wrong for 27
+    of the 400 (12 in folds counted as escaped, 15 next to dents missed; in the dense
+    Table-3 test the one 'escape' at 3.8 % axial strain was a grain in a fold, touching four
+    nodes); with the ray test of compute triaxial the count is the truth's (227), on 1 and
+    2 ranks."""
+    from demsph.specimen import membrane_grid
+    rng = np.random.default_rng(11)
+    nodes = membrane_grid(R_IN, DM, H, NCOL, NROW)
+    th = np.arctan2(nodes[:, 1], nodes[:, 0]) + 0.4 * (2 * np.pi / NCOL) * rng.uniform(-1, 1, len(nodes))
+    rr = RC + 1.5e-3 * rng.uniform(-1, 1, len(nodes))
+    nodes = np.c_[rr * np.cos(th), rr * np.sin(th), nodes[:, 2]]
+    G = nodes.reshape(NROW, NCOL, 3)
+    tris = []
+    for r in range(NROW - 1):
+        for c in range(NCOL):
+            c1 = (c + 1) % NCOL
+            tris += [(G[r, c], G[r, c1], G[r + 1, c1]), (G[r, c], G[r + 1, c1], G[r + 1, c])]
+    tris = np.array(tris)
+    grains, truth_out, old_wrong = [], 0, 0
+    th0 = np.arctan2(G[:, 0, 1], G[:, 0, 0])
+    while len(grains) < 400:
+        a, z, rg = rng.uniform(0, 2 * np.pi), rng.uniform(3e-3, H - 3e-3), RC + rng.uniform(-2.5e-3, 2.5e-3)
+        p = np.array([rg * np.cos(a), rg * np.sin(a), z])
+        ins = _ray_inside(p, tris)
+        if ins[0] != ins[1]:
+            continue    # a ray through an edge: leave the point out
+        grains.append((p[0], p[1], p[2], 1e-3, 0.0, 0, 0, 1))
+        truth_out += not ins[0]
+        r0 = min(NROW - 2, int(z * (NROW - 1) / H))
+        u = (a - th0[r0]) * NCOL / (2 * np.pi)
+        u -= NCOL * np.floor(u / NCOL)
+        c0 = min(NCOL - 1, int(u))
+        cell = [G[r0, c0], G[r0, (c0 + 1) % NCOL], G[r0 + 1, c0], G[r0 + 1, (c0 + 1) % NCOL]]
+        old_wrong += (rg > np.mean([np.hypot(q[0], q[1]) for q in cell])) != (not ins[0])
+    (tmp_path / "scene.data").write_text("")
+    n = len(nodes) + len(grains)
+    with open(tmp_path / "scene.data", "w") as fp:
+        fp.write(f"wrinkled membrane\n\n{n} atoms\n2 atom types\n\n")
+        fp.write("-0.03 0.03 xlo xhi\n-0.03 0.03 ylo yhi\n-0.01 0.06 zlo zhi\n\nAtoms # sphere\n\n")
+        for k, x in enumerate(nodes):
+            fp.write(f"{k + 1} 2 {DM} 1100 {x[0]:.15g} {x[1]:.15g} {x[2]:.15g}\n")
+        for g, (x, y, z, D, *_) in enumerate(grains):
+            fp.write(f"{len(nodes) + g + 1} 1 {D} 2650 {x:.17g} {y:.17g} {z:.17g}\n")
+        fp.write("\nClumps\n\n")
+        for k in range(n):
+            fp.write(f"{k + 1} 0 0 1 0\n")
+    log = run_lmp(BASE + FIX + "\n" + OUT + "run 0\n", tmp_path, nprocs)
+    got = thermo_last(log)["c_tx[10]"]
+    print("outside (truth)", truth_out, "wrong by the former mean-radius test", old_wrong, "compute triaxial", got)
+    assert old_wrong >= 10     # the case tells the two tests apart
+    assert got == truth_out
+
+
 def _membrane_dt_limit(log):
     """The membrane's stable time step as the code reports it: the fix's entry in the DEMSPH
     time step guard's report at the run start ("fix ID membrane membrane springs ...:
@@ -288,6 +451,10 @@ BAD = [
     (FIX.replace("grid 28 45 1", "grid 28 45 2") + "\nrun 0", "atoms break the grid"),
     (FIX.replace("pressure 50e3", "pressure v_nosuch") + "\nrun 0", "variable nosuch does not exist"),
     (FIX.replace("fix mb memb", "fix mb grains") + "\nrun 0", "atoms break the grid"),
+    (FIX + " backstop grains 0", "backstop stiffness 0"),
+    (FIX + " backstop grains", "backstop"),
+    (FIX + " backstop nosuch 5e6\nrun 0", "group nosuch does not exist"),
+    (FIX + " backstop all 5e6\nrun 0", "must not hold membrane atoms"),
 ]
 
 

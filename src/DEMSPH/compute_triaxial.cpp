@@ -25,6 +25,7 @@
 #include "update.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -174,6 +175,12 @@ void ComputeTriaxial::contacts()
     loc[0] += t.sum[0];
     loc[1] += t.sum[1];
   }
+  // the forces of fix membrane's backstop on the nodes (grains pushed back through the
+  // gaps between nodes) are grain-membrane forces too
+  if (mem->backstop_stamp == update->ntimestep) {
+    loc[0] += mem->backstop_radial[0];
+    loc[1] += mem->backstop_radial[1];
+  }
 
   // escapes: grain centres beyond an end plane or outside the membrane at their angle and
   // height: farther from the axis than the mean radius of the four nodes of the grid cell
@@ -207,6 +214,23 @@ void ComputeTriaxial::contacts()
     if (r2min[r] < 0.0 || r2 < r2min[r]) r2min[r] = r2;
   }
   for (double &v : r2min) v = MAX(v, 0.0);
+  // the nodes here (for the ray test of the escapes): index, angle, z ranges of the rows
+  nodeidx.assign(nnode, -1);
+  nodeth.assign(nnode, 0.0);
+  rowzlo.assign(nrow, 1.0e300);
+  rowzhi.assign(nrow, -1.0e300);
+  for (int j = 0; j < nall; j++) {
+    if (!(mask[j] & mem->groupbit)) continue;
+    const long long k = (long long) tag[j] - mem->first;
+    if (k < 0 || k >= nnode || nodeidx[k] >= 0) continue;
+    nodeidx[k] = j;
+    nodeth[k] = atan2(x[j][1] - ya, x[j][0] - xa);
+    const int r = rowtab[k];
+    for (int rr = MAX(0, r - 1); rr <= MIN(nrow - 2, r); rr++) {
+      rowzlo[rr] = MIN(rowzlo[rr], x[j][2]);
+      rowzhi[rr] = MAX(rowzhi[rr], x[j][2]);
+    }
+  }
   double nesc = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -230,7 +254,27 @@ void ComputeTriaxial::contacts()
         else rl += 0.25 * sqrt((x[j][0] - xa) * (x[j][0] - xa) + (x[j][1] - ya) * (x[j][1] - ya));
       }
       if (here) {
+        // outside when a ray from the centre crosses the membrane surface an even number
+        // of times (a grain in a fold of a wrinkled membrane can be farther from the axis
+        // than the mean radius of its cell's nodes and still inside, and one next to a dent
+        // nearer and outside); the mean radius when the cells around are not all here
         out = px * px + py * py > rl * rl;
+        {
+          // three nearly radial rays (a radial ray keeps its angle and height, so it
+          // crosses only cells next to the grain's); the majority of their parities, so
+          // that a ray through an edge of two triangles does not decide
+          const double rho = sqrt(px * px + py * py), ux = px / rho, uy = py / rho;
+          int odd = 0, valid = 0;
+          for (int k = -1; k <= 1; k++) {
+            const double cs = cos(1.0e-3 * k), sn = sin(1.0e-3 * k);
+            const double d[3] = {cs * ux - sn * uy, sn * ux + cs * uy, 1.0e-3 * k * k};
+            const int nc = ray_crossings(x[i], d, atan2(d[1], d[0]));
+            if (nc < 0) break;
+            valid++;
+            odd += nc % 2;
+          }
+          if (valid == 3) out = odd < 2;
+        }
       } else {
         const double w = MIN(1.0, MAX(0.0, rf - r0));
         const double a = (1.0 - w) * arow[r0] + w * arow[r0 + 1];
@@ -245,6 +289,49 @@ void ComputeTriaxial::contacts()
   loc[2] = nesc;
   MPI_Allreduce(loc, contact, 3, MPI_DOUBLE, MPI_SUM, world);
   contact_stamp = update->ntimestep;
+}
+
+/* ----------------------------------------------------------------------
+   crossings of the nearly radial ray p + t d (t > 0, angle thp about the axis) with the
+   membrane's centre surface (two triangles per cell, as its volume): a nearly radial ray
+   keeps its height and angle, so only the cells whose height range and angular range
+   hold those of p can be crossed (however folded the membrane is: the cells are found
+   from their nodes, not from the grid's undeformed layout); cells with a node that is not
+   on this rank are skipped (the ghost cutoff of the grain-node contacts covers the
+   membrane next to a grain); -1 when no cell of the rows at p's height is here
+------------------------------------------------------------------------- */
+
+int ComputeTriaxial::ray_crossings(const double *p, const double *d, double thp) const
+{
+  const int nrow = mem->nrow, ncol = mem->ncol;
+  double **x = atom->x;
+  const double zmargin = 1.0e-4, thmargin = 3.0e-3;
+  int n = 0, cells = 0;
+  for (int r = 0; r + 1 < nrow; r++) {
+    if (p[2] < rowzlo[r] - zmargin || p[2] > rowzhi[r] + zmargin) continue;
+    const int b = r * ncol, u = (r + 1) * ncol;
+    for (int c = 0; c < ncol; c++) {
+      const int c1 = (c + 1 == ncol) ? 0 : c + 1;
+      const int ka = b + c, kb = b + c1, kc = u + c, kd = u + c1;
+      const int ja = nodeidx[ka], jb = nodeidx[kb], jc = nodeidx[kc], jd = nodeidx[kd];
+      if (ja < 0 || jb < 0 || jc < 0 || jd < 0) continue;
+      const double zl = MIN(MIN(x[ja][2], x[jb][2]), MIN(x[jc][2], x[jd][2]));
+      const double zh = MAX(MAX(x[ja][2], x[jb][2]), MAX(x[jc][2], x[jd][2]));
+      if (p[2] < zl - zmargin || p[2] > zh + zmargin) continue;
+      // angular range of the four nodes about p's angle (remainders in (-pi, pi])
+      double lo = 1.0e300, hi = -1.0e300;
+      for (const int k : {ka, kb, kc, kd}) {
+        const double t = remainder(nodeth[k] - thp, 2.0 * M_PI);
+        lo = MIN(lo, t);
+        hi = MAX(hi, t);
+      }
+      if (lo > thmargin || hi < -thmargin || hi - lo > M_PI) continue;
+      cells++;
+      if (DEMSPH::membrane_ray_crosses(p, d, x[ja], x[jb], x[jd])) n++;
+      if (DEMSPH::membrane_ray_crosses(p, d, x[ja], x[jd], x[jc])) n++;
+    }
+  }
+  return cells ? n : -1;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -60,6 +60,11 @@ class ComputeTriaxial : public Compute {
   DEMSPH::ClumpGeometry geom{"Compute triaxial"};
 
   void contacts();
+  int ray_crossings(const double *p, const double *d, double thp) const;
+  // per grid node of this rank (local or ghost): its atom index (-1: not here) and angle
+  // about the axis; per cell row r (rows r, r + 1): the z range of its nodes here
+  std::vector<int> nodeidx;
+  std::vector<double> nodeth, rowzlo, rowzhi;
 };
 
 }    // namespace LAMMPS_NS

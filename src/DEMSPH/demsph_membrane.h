@@ -126,6 +126,69 @@ namespace DEMSPH {
     return (1.0 - tension) * sum / ncol;
   }
 
+  /* backstop of a grain sphere (centre p, radius R) against one triangle (a, b, c) of the
+     membrane's centre surface (node centres; the triangle's normal (b - a) x (c - a) points
+     outward), membrane particle radius rm: with the signed distance s = (p - a).n of the
+     centre (s < 0: inside) and its projection inside the triangle, the sphere reaches
+     beyond the membrane's outer face when delta = s + R - rm > 0.  Only while the centre is
+     still inside (s < 0): a grain whose centre is through has escaped and is left alone.
+     Returns delta (> 0: held), the unit outward normal n and the barycentric weights lam of
+     the projection (which share the reaction over the three nodes); 0 otherwise. */
+  inline double membrane_backstop(const double *p, double R, double rm, const double *a,
+                                  const double *b, const double *c, double n[3], double lam[3])
+  {
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    double m[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                   e1[0] * e2[1] - e1[1] * e2[0]};
+    const double mm = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    if (!(mm > 0.0)) return 0.0;
+    for (int d = 0; d < 3; d++) n[d] = m[d] / mm;
+    const double w[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+    const double s = w[0] * n[0] + w[1] * n[1] + w[2] * n[2];
+    const double delta = s + R - rm;
+    if (!(s < 0.0) || !(delta > 0.0)) return 0.0;
+    // barycentric coordinates of the projection q = p - s n (Cramer on the edge Gram matrix)
+    const double q[3] = {w[0] - s * n[0], w[1] - s * n[1], w[2] - s * n[2]};
+    const double d11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
+    const double d12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
+    const double d22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
+    const double q1 = q[0] * e1[0] + q[1] * e1[1] + q[2] * e1[2];
+    const double q2 = q[0] * e2[0] + q[1] * e2[1] + q[2] * e2[2];
+    const double det = d11 * d22 - d12 * d12;
+    if (!(det > 0.0)) return 0.0;
+    const double u = (q1 * d22 - q2 * d12) / det, v = (q2 * d11 - q1 * d12) / det;
+    if (u < 0.0 || v < 0.0 || u + v > 1.0) return 0.0;
+    lam[0] = 1.0 - u - v;
+    lam[1] = u;
+    lam[2] = v;
+    return delta;
+  }
+
+  /* does the ray p + t d (t > 0) cross the triangle (a, b, c)?  (Moller & Trumbore 1997)
+     Used by compute triaxial's escape test: a point is inside the closed membrane surface
+     when a ray from it crosses the surface an odd number of times. */
+  inline bool membrane_ray_crosses(const double *p, const double *d, const double *a,
+                                   const double *b, const double *c)
+  {
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double h[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2],
+                         d[0] * e2[1] - d[1] * e2[0]};
+    const double det = e1[0] * h[0] + e1[1] * h[1] + e1[2] * h[2];
+    if (std::fabs(det) < 1.0e-300) return false;    // the ray is parallel to the triangle
+    const double inv = 1.0 / det;
+    const double sv[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+    const double u = inv * (sv[0] * h[0] + sv[1] * h[1] + sv[2] * h[2]);
+    if (u < 0.0 || u > 1.0) return false;
+    const double q[3] = {sv[1] * e1[2] - sv[2] * e1[1], sv[2] * e1[0] - sv[0] * e1[2],
+                         sv[0] * e1[1] - sv[1] * e1[0]};
+    const double v = inv * (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]);
+    if (v < 0.0 || u + v > 1.0) return false;
+    const double t = inv * (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]);
+    return t > 0.0;
+  }
+
   /* the membrane state owned by fix membrane, read by other styles through
      extract(MembraneState::EXTRACT_KEY) (never written by them).  Per-node data in grid
      order (slot()), for the nodes owned by this rank. */
@@ -162,6 +225,11 @@ namespace DEMSPH {
     double area_radial_mid = 0.0; // the same over the middle half of the rows
     double pressure = 0.0;      // the follower pressure of this step
     long long stamp = -1;       // time step the geometry belongs to
+    // backstop (fix membrane backstop): F.e_r of its forces on the nodes, this rank's part,
+    // over rows 1 .. nrow-2 and over the middle half of the rows (as RadialTally), and the
+    // step they belong to (read by compute triaxial with the contact forces)
+    double backstop_radial[2] = {0.0, 0.0};
+    long long backstop_stamp = -1;
     static constexpr const char *EXTRACT_KEY = "demsph:membrane";
   };
 

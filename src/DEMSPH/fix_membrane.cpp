@@ -23,6 +23,7 @@
 #include "error.h"
 #include "group.h"
 #include "input.h"
+#include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
 #include "update.h"
@@ -70,6 +71,12 @@ FixMembrane::FixMembrane(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
   rhi = -1;
   ends_valid = lists_nlocal = lists_nall = 0;
   lists_call = -1;
+  bs_groupbit = 0;
+  bs_k = 0.0;
+  bs_nmax = 0;
+  bs_f = nullptr;
+  bs_loc[0] = bs_loc[1] = bs_all[0] = bs_all[1] = 0.0;
+  bs_stamp_all = -1;
 
   int have_grid = 0, have_axis = 0, have_ends = 0;
   int iarg = 3;
@@ -154,6 +161,12 @@ FixMembrane::FixMembrane(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
       need(1);
       dtlimits.mode = DEMSPH::parse_dtcheck(lmp, style, arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(kw, "backstop") == 0) {
+      need(2);
+      bs_group = arg[iarg + 1];
+      bs_k = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (bs_k <= 0.0) error->all(FLERR, "Illegal fix membrane backstop stiffness {}: must be > 0", arg[iarg + 2]);
+      iarg += 3;
     } else
       error->all(FLERR, "Unknown fix membrane keyword {}", kw);
   }
@@ -170,11 +183,22 @@ FixMembrane::FixMembrane(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
   st.groupbit = groupbit;
   restart_global = 1;
   dynamic_group_allow = 0;
+  // outputs: the backstop's held grain spheres and largest overlap of the step
+  vector_flag = 1;
+  size_vector = 2;
+  global_freq = 1;
+  extvector = 0;
+  if (!bs_group.empty()) {
+    if (!atom->torque_flag)
+      error->all(FLERR, "Fix membrane backstop requires atom attribute torque (atom_style sphere)");
+    comm_reverse = 3;
+  }
 }
 
 FixMembrane::~FixMembrane()
 {
   delete[] pvar;
+  memory->destroy(bs_f);
 }
 
 int FixMembrane::setmask()
@@ -276,7 +300,29 @@ void FixMembrane::init()
   // Cundall damping (m / (1 + alpha)); the explicit relative dashpot: c dt / m < 2, factor 2
   dt_limit = 0.5 / sqrt(2.0 * kspring / mdall);
   if (cdamp > 0.0) dt_limit = MIN(dt_limit, 0.5 * mall / cdamp);
+  bs_groupbit = 0;
+  if (!bs_group.empty()) {
+    const int ig = group->find(bs_group);
+    if (ig < 0) error->all(FLERR, "Fix membrane {} backstop: group {} does not exist", id, bs_group);
+    bs_groupbit = group->bitmask[ig];
+    int nboth = 0, nall_both = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & groupbit) && (atom->mask[i] & bs_groupbit)) nboth++;
+    MPI_Allreduce(&nboth, &nall_both, 1, MPI_INT, MPI_SUM, world);
+    if (nall_both)
+      error->all(FLERR, "Fix membrane {} backstop: group {} must not hold membrane atoms ({} do)", id,
+                 bs_group, nall_both);
+    bs_geom.init(lmp, true);
+  }
+
   dtlimits.clear();
+  if (!bs_group.empty()) {
+    // a grain sphere held against a triangle: at most k on a node (the weights sum to 1)
+    const double dtb = 0.5 / sqrt(2.0 * bs_k / mdall);
+    dt_limit = MIN(dt_limit, dtb);
+    dtlimits.add(dtb, fmt::format("membrane backstop, 0.5 / sqrt(2 k (1 + alpha) / m_min) with k = {:.6g}, "
+                                  "m/(1 + alpha) min = {:.6g} kg", bs_k, mdall));
+  }
   dtlimits.add(dt_limit, fmt::format("membrane springs, min(0.5 / sqrt(2 k (1 + alpha) / m_min), "
                                      "0.5 m_min / damping) with k = {:.6g}, m_min = {:.6g} kg, "
                                      "m/(1 + alpha) min = {:.6g} kg (alpha: the nodes' Cundall "
@@ -516,6 +562,7 @@ void FixMembrane::build_lists()
   end_i.clear();
   end_e.clear();
   rowown.assign(nrow, 0);
+  gatom.assign(NG, -1);
   for (int i = 0; i < nall; i++) {
     if (!(mask[i] & groupbit)) continue;
     const int k = grid_index(tag[i]);
@@ -524,6 +571,7 @@ void FixMembrane::build_lists()
     gl_i.push_back(i);
     gl_g.push_back(g);
     gs[g] = stamp;
+    if (gatom[g] < 0) gatom[g] = i;    // the local atom (i < nlocal come first), else a ghost
     if (i < nlocal) {
       const int r = g / W;
       rowown[r] = 1;
@@ -547,6 +595,8 @@ void FixMembrane::build_lists()
   for (int r = 0; r < nrow; r++) {
     gs[r * W] = gs[r * W + ncol];
     gs[r * W + ncol + 1] = gs[r * W + 1];
+    gatom[r * W] = gatom[r * W + ncol];
+    gatom[r * W + ncol + 1] = gatom[r * W + 1];
   }
   // every owned node needs its grid neighbours (left, right, down, up, upper right) here
   for (size_t q = 0; q < own_g.size(); q++) {
@@ -791,23 +841,179 @@ void FixMembrane::post_force(int)
   const int nrow = st.nrow;
   double **f = atom->f;
   if (st.stamp != update->ntimestep || !ends_valid || lists_nlocal != atom->nlocal) update_state();
+  const bool bs = !bs_group.empty();
+  if (bs) backstop();
   const double *Fx = G[FX], *Fy = G[FY], *Fz = G[FZ];
   for (size_t q = 0; q < own_i.size(); q++) {
     const int i = own_i[q], g = own_g[q], row = g / W;
+    const double bx = bs ? bs_f[i][0] : 0.0, by = bs ? bs_f[i][1] : 0.0, bz = bs ? bs_f[i][2] : 0.0;
     if (row == 0 || row == nrow - 1) {
       // the end rows stay in their planes; clamped: also at their radius
       if (!clamp_ends) {
-        f[i][0] += Fx[g];
-        f[i][1] += Fy[g];
+        f[i][0] += Fx[g] + bx;
+        f[i][1] += Fy[g] + by;
       } else
         f[i][0] = f[i][1] = 0.0;
       f[i][2] = 0.0;
       continue;
     }
-    f[i][0] += Fx[g];
-    f[i][1] += Fy[g];
-    f[i][2] += Fz[g];
+    f[i][0] += Fx[g] + bx;
+    f[i][1] += Fy[g] + by;
+    f[i][2] += Fz[g] + bz;
   }
+}
+
+/* ----------------------------------------------------------------------
+   backstop: a grain sphere whose surface reaches beyond the outer face of the membrane
+   (through the gap between four nodes, while its centre is still inside) is pushed back by
+   k delta along the outward normal of the triangle of the centre surface it projects into
+   (DEMSPH::membrane_backstop), the reaction shared by the triangle's three nodes with the
+   barycentric weights; in the ordinary contact with the nodes the sphere stays short of
+   the outer face and nothing acts.  The cells searched: the 3 x 3 around the sphere's
+   row (from its height) and column (from its angle); the deepest triangle acts.
+------------------------------------------------------------------------- */
+
+void FixMembrane::backstop()
+{
+  const int nrow = st.nrow, ncol = st.ncol, nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (atom->nmax > bs_nmax) {
+    bs_nmax = atom->nmax;
+    memory->destroy(bs_f);
+    memory->create(bs_f, bs_nmax, 3, "membrane:bs_f");
+  }
+  for (int i = 0; i < nall; i++) bs_f[i][0] = bs_f[i][1] = bs_f[i][2] = 0.0;
+  bs_loc[0] = bs_loc[1] = 0.0;
+  st.backstop_radial[0] = st.backstop_radial[1] = 0.0;
+  st.backstop_stamp = update->ntimestep;
+  bs_stamp_all = -1;
+  const double *X = G[PX], *Y = G[PY], *Z = G[PZ];
+  const int *gs = gstamp.data();
+  const int stamp = gather_count;
+  const double xc = st.xc, yc = st.yc, rm = st.rm;
+  // per row the smallest squared distance of its nodes here from the axis: a sphere whose
+  // outermost point is closer to the axis than the nodes of its rows cannot reach beyond
+  bs_r2min.assign(nrow, 1.0e300);
+  for (size_t q = 0; q < gl_g.size(); q++) {
+    const int g = gl_g[q], r = g / W;
+    const double dx = X[g] - xc, dy = Y[g] - yc;
+    bs_r2min[r] = MIN(bs_r2min[r], dx * dx + dy * dy);
+  }
+  const double zb = zend[0], H = zend[1] - zend[0];
+  if (!(H > 0.0)) return;
+  const double rows_per_z = (nrow - 1) / H, cols_per_rad = ncol / (2.0 * M_PI);
+  const bool px = domain->xperiodic, py = domain->yperiodic;
+  const double lx = domain->xprd, ly = domain->yprd;
+  double **x = atom->x, **f = atom->f, **torque = atom->torque;
+  const int *mask = atom->mask;
+  const auto cv = bs_geom.view(atom);
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & bs_groupbit)) continue;
+    const double R = cv.sphere_radius(i);
+    for (int s = 0; s < cv.nspheres(i); s++) {
+      double off[3];
+      cv.offset(i, s, off);
+      double p[3] = {x[i][0] + off[0], x[i][1] + off[1], x[i][2] + off[2]};
+      if (px) p[0] -= lx * std::round((p[0] - xc) / lx);
+      if (py) p[1] -= ly * std::round((p[1] - yc) / ly);
+      if (p[2] < zb || p[2] > zend[1]) continue;
+      const double ex = p[0] - xc, ey = p[1] - yc, rho = sqrt(ex * ex + ey * ey);
+      const int r0 = MIN(nrow - 2, MAX(0, (int) ((p[2] - zb) * rows_per_z)));
+      double r2 = 1.0e300;
+      for (int r = MAX(0, r0 - 1); r <= MIN(nrow - 1, r0 + 2); r++) r2 = MIN(r2, bs_r2min[r]);
+      if (r2 >= 1.0e300 || rho + R < sqrt(r2)) continue;
+      double u = (atan2(ey, ex) - st.th0[r0]) * cols_per_rad;
+      u -= ncol * floor(u / ncol);
+      const int c0 = MIN(ncol - 1, (int) u);
+      double best = 0.0, nb[3] = {0.0, 0.0, 0.0}, lb[3] = {0.0, 0.0, 0.0};
+      int sb[3] = {-1, -1, -1};
+      for (int r = MAX(0, r0 - 1); r <= MIN(nrow - 2, r0 + 1); r++)
+        for (int dc = -1; dc <= 1; dc++) {
+          const int c = (c0 + dc + ncol) % ncol, c1 = (c + 1) % ncol;
+          const int ga = r * W + c + 1, gb = r * W + c1 + 1, gc = (r + 1) * W + c + 1, gd = (r + 1) * W + c1 + 1;
+          if (gs[ga] != stamp || gs[gb] != stamp || gs[gc] != stamp || gs[gd] != stamp) continue;
+          const double a[3] = {X[ga], Y[ga], Z[ga]}, b[3] = {X[gb], Y[gb], Z[gb]};
+          const double cc[3] = {X[gc], Y[gc], Z[gc]}, d[3] = {X[gd], Y[gd], Z[gd]};
+          double n[3], lam[3];
+          // the cell's two triangles (a, b, d) and (a, d, c): normals (b - a) x (d - a) and
+          // (d - a) x (c - a), along e_theta x e_z = e_r (outward)
+          double del = DEMSPH::membrane_backstop(p, R, rm, a, b, d, n, lam);
+          if (del > best) {
+            best = del;
+            for (int k = 0; k < 3; k++) { nb[k] = n[k]; lb[k] = lam[k]; }
+            sb[0] = ga; sb[1] = gb; sb[2] = gd;
+          }
+          del = DEMSPH::membrane_backstop(p, R, rm, a, d, cc, n, lam);
+          if (del > best) {
+            best = del;
+            for (int k = 0; k < 3; k++) { nb[k] = n[k]; lb[k] = lam[k]; }
+            sb[0] = ga; sb[1] = gd; sb[2] = gc;
+          }
+        }
+      if (!(best > 0.0)) continue;
+      const double F = bs_k * best;
+      const double fv[3] = {-F * nb[0], -F * nb[1], -F * nb[2]};    // on the grain: inward
+      f[i][0] += fv[0];
+      f[i][1] += fv[1];
+      f[i][2] += fv[2];
+      torque[i][0] += off[1] * fv[2] - off[2] * fv[1];
+      torque[i][1] += off[2] * fv[0] - off[0] * fv[2];
+      torque[i][2] += off[0] * fv[1] - off[1] * fv[0];
+      for (int k = 0; k < 3; k++) {
+        const int g = sb[k], j = gatom[g];
+        if (j < 0) continue;    // cannot happen: every node of the triangle is here
+        const double w = lb[k] * F;
+        bs_f[j][0] += w * nb[0];
+        bs_f[j][1] += w * nb[1];
+        bs_f[j][2] += w * nb[2];
+        // radial component on the node, for compute triaxial (as the contact tally)
+        const int row = g / W;
+        const double nx = X[g] - xc, ny = Y[g] - yc, nr = sqrt(nx * nx + ny * ny);
+        const double fr = (nr > 0.0) ? w * (nb[0] * nx + nb[1] * ny) / nr : 0.0;
+        if (row > 0 && row < nrow - 1) st.backstop_radial[0] += fr;
+        if (4 * row >= nrow && 4 * row < 3 * nrow) st.backstop_radial[1] += fr;
+      }
+      bs_loc[0] += 1.0;
+      bs_loc[1] = MAX(bs_loc[1], best);
+    }
+  }
+  // the reactions on ghost nodes to their owners
+  comm->reverse_comm(this);
+}
+
+int FixMembrane::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    buf[m++] = bs_f[i][0];
+    buf[m++] = bs_f[i][1];
+    buf[m++] = bs_f[i][2];
+  }
+  return m;
+}
+
+void FixMembrane::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    bs_f[j][0] += buf[m++];
+    bs_f[j][1] += buf[m++];
+    bs_f[j][2] += buf[m++];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   1: grain spheres the backstop holds in this step, 2: their largest overlap delta
+------------------------------------------------------------------------- */
+
+double FixMembrane::compute_vector(int n)
+{
+  if (bs_stamp_all != update->ntimestep) {
+    MPI_Allreduce(&bs_loc[0], &bs_all[0], 1, MPI_DOUBLE, MPI_SUM, world);
+    MPI_Allreduce(&bs_loc[1], &bs_all[1], 1, MPI_DOUBLE, MPI_MAX, world);
+    bs_stamp_all = update->ntimestep;
+  }
+  return bs_all[n];
 }
 
 /* ----------------------------------------------------------------------
@@ -859,5 +1065,7 @@ void FixMembrane::restart(char *buf)
 double FixMembrane::memory_usage()
 {
   return (double) gbuf.size() * sizeof(double) +
-      (double) (gstamp.size() + gslot.size() + gl_i.size() + gl_g.size() + own_i.size() + own_g.size() + own_sorted.size()) * sizeof(int);
+      (double) (gstamp.size() + gslot.size() + gl_i.size() + gl_g.size() + own_i.size() + own_g.size() + own_sorted.size() +
+                gatom.size()) * sizeof(int) +
+      (double) bs_nmax * 3 * sizeof(double);
 }

@@ -16,6 +16,7 @@ FixStyle(membrane,FixMembrane);
 #ifndef LMP_FIX_MEMBRANE_H
 #define LMP_FIX_MEMBRANE_H
 
+#include "demsph_clump_geometry.h"
 #include "demsph_dtguard.h"
 #include "demsph_membrane.h"
 #include "demsph_wall.h"
@@ -43,6 +44,9 @@ class FixMembrane : public Fix {
   void restart(char *) override;
   void *extract(const char *, int &) override;
   double memory_usage() override;
+  double compute_vector(int) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
 
  protected:
   DEMSPH::MembraneState st;    // the shared state (owner: this fix)
@@ -89,6 +93,18 @@ class FixMembrane : public Fix {
   std::vector<int> end_i, end_e;    // owned end-row nodes and their end (0 bottom, 1 top)
   int ends_valid, lists_nlocal, lists_nall;
   bigint lists_call;
+  std::vector<int> gatom;     // local (else ghost) atom index of each slot, -1: not here
+
+  // backstop of the grains against the membrane surface (keyword backstop GROUP K)
+  std::string bs_group;       // the grains ("" = no backstop)
+  int bs_groupbit;
+  double bs_k;                // its stiffness (N/m)
+  DEMSPH::ClumpGeometry bs_geom{"Fix membrane"};
+  int bs_nmax;
+  double **bs_f;              // per atom (local + ghost): backstop force on the nodes
+  std::vector<double> bs_r2min;    // per row: smallest squared axis distance of its nodes here
+  double bs_loc[2], bs_all[2];     // spheres held and largest delta of this step (local, global)
+  bigint bs_stamp_all;
 
   int grid_index(long long t) const
   {
@@ -105,6 +121,7 @@ class FixMembrane : public Fix {
   void grid_pass(double p);
   void local_sums(double *ls);
   void grid_forces();
+  void backstop();
 };
 
 }    // namespace LAMMPS_NS

@@ -411,6 +411,32 @@ int main()
     check_close("compressed spring pushes apart", g[0], -2.0 * 0.6, 1e-15);
   }
 
+  // --- membrane backstop (demsph_membrane.h): a sphere against the triangle a = (0,0,0),
+  // b = (0,1,0), c = (0,0,1) of the plane x = 0 (normal (b - a) x (c - a) = +x: outward)
+  {
+    const double a[3] = {0.0, 0.0, 0.0}, b[3] = {0.0, 1.0, 0.0}, c[3] = {0.0, 0.0, 1.0};
+    double n[3], lam[3];
+    // centre inside (s = -0.3), R 0.5, rm 0.1: delta = -0.3 + 0.5 - 0.1 = 0.1
+    const double p1[3] = {-0.3, 0.25, 0.25};
+    check_close("backstop delta = s + R - rm", membrane_backstop(p1, 0.5, 0.1, a, b, c, n, lam), 0.1, 1e-14);
+    check_close("backstop normal outward", n[0], 1.0, 1e-15);
+    check_close("backstop weights (1 - u - v, u, v)", lam[0], 0.5, 1e-14);
+    check_close("backstop weight u", lam[1], 0.25, 1e-14);
+    check_close("backstop weight v", lam[2], 0.25, 1e-14);
+    // short of the outer face (s = -0.45: delta < 0), centre through (s > 0), outside the
+    // triangle's projection: nothing
+    const double p2[3] = {-0.45, 0.25, 0.25}, p3[3] = {0.05, 0.25, 0.25}, p4[3] = {-0.3, 0.8, 0.8};
+    check_close("backstop short of the outer face", membrane_backstop(p2, 0.5, 0.1, a, b, c, n, lam), 0.0, 0.0, 0.0);
+    check_close("backstop centre through: escaped, left alone", membrane_backstop(p3, 0.5, 0.1, a, b, c, n, lam), 0.0, 0.0, 0.0);
+    check_close("backstop outside the triangle", membrane_backstop(p4, 0.5, 0.1, a, b, c, n, lam), 0.0, 0.0, 0.0);
+    // the regular Table-3 cell: a 4.5 mm sphere in contact with the four nodes (0.87 mm, at
+    // 1.8 mm) sits 2.37 mm inside the node plane and 0.55 mm short of the outer face
+    const double s0 = 1.8e-3, rm = 0.435e-3, R = 2.25e-3;
+    const double dcen = std::sqrt((R + rm) * (R + rm) - 0.5 * s0 * s0);
+    const double q0[3] = {0.0, 0.0, 0.0}, q1[3] = {0.0, s0, 0.0}, q2[3] = {0.0, s0, s0}, p5[3] = {-dcen, 0.6 * s0, 0.3 * s0};
+    check_close("backstop: ordinary contact holds nothing", membrane_backstop(p5, R, rm, q0, q1, q2, n, lam), 0.0, 0.0, 0.0);
+  }
+
   // --- corrected pressure gradient (demsph_interp.h): exact for a linear field on a
   // disordered, one-sided (wall-truncated) neighbourhood, blind to a uniform pressure;
   // the uncorrected difference form is not exact there
