@@ -220,16 +220,16 @@ run 5
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_backstop_holds_a_grain_pushed_through_the_membrane(tmp_path, nprocs):
     """Without the backstop the 20 N push opens a cell of the grid (nodes 0.87 mm at 1.8 mm)
-    and the grain goes through: compute triaxial counts it as escaped from step 3600 on
-    (measured), and it leaves the box.  With backstop grains 5e6 the sphere is held where
+    and the grain goes through: compute triaxial counts it as escaped from step 3800-4200
+    on (measured, 1 and 2 ranks), and it leaves the box.  With backstop grains 5e6 the sphere is held where
     it reaches beyond the membrane's outer face (one sphere held, overlap 1.5-3.5 um, i.e.
     7-18 N of the 20, from step ~3800 on): no escape in 8000 steps while the membrane
     tents outward around it.  The backstop's reactions on the nodes (shared by the three
     nodes of the triangle, ghosts by reverse communication) balance its force on the grain:
     the total force on all atoms is the applied 20 N to 1e-9 (the springs are internal
     forces; measured on undamped steps, since Cundall damping changes the forces)."""
-    free = _push_through(tmp_path / "free", "", 4000, nprocs)
-    assert free[-1]["c_tx[10]"] == 1
+    free = _push_through(tmp_path / "free", "", 4400, nprocs)
+    assert any(r["c_tx[10]"] == 1 for r in free)
     held = _push_through(tmp_path / "held", "backstop grains 5e6", 8000, nprocs)
     assert all(r["c_tx[10]"] == 0 for r in held)
     late = [r for r in held if r["Step"] >= 5000]

@@ -216,21 +216,41 @@ void ComputeTriaxial::contacts()
   for (double &v : r2min) v = MAX(v, 0.0);
   // the nodes here (for the ray test of the escapes): index, angle, z ranges of the rows
   nodeidx.assign(nnode, -1);
-  nodeth.assign(nnode, 0.0);
-  rowzlo.assign(nrow, 1.0e300);
-  rowzhi.assign(nrow, -1.0e300);
   for (int j = 0; j < nall; j++) {
     if (!(mask[j] & mem->groupbit)) continue;
     const long long k = (long long) tag[j] - mem->first;
-    if (k < 0 || k >= nnode || nodeidx[k] >= 0) continue;
-    nodeidx[k] = j;
-    nodeth[k] = atan2(x[j][1] - ya, x[j][0] - xa);
-    const int r = rowtab[k];
-    for (int rr = MAX(0, r - 1); rr <= MIN(nrow - 2, r); rr++) {
-      rowzlo[rr] = MIN(rowzlo[rr], x[j][2]);
-      rowzhi[rr] = MAX(rowzhi[rr], x[j][2]);
-    }
+    if (k >= 0 && k < nnode && nodeidx[k] < 0) nodeidx[k] = j;
   }
+  const long long ncell = (long long) (nrow - 1) * ncol;
+  cellok.assign(ncell, 0);
+  cellgeo.assign(5 * ncell, 0.0);
+  rowzlo.assign(nrow, 1.0e300);
+  rowzhi.assign(nrow, -1.0e300);
+  for (int r = 0; r + 1 < nrow; r++)
+    for (int c = 0; c < ncol; c++) {
+      const int c1 = (c + 1 == ncol) ? 0 : c + 1;
+      const int js[4] = {nodeidx[r * ncol + c], nodeidx[r * ncol + c1], nodeidx[(r + 1) * ncol + c],
+                         nodeidx[(r + 1) * ncol + c1]};
+      if (js[0] < 0 || js[1] < 0 || js[2] < 0 || js[3] < 0) continue;
+      const long long q = (long long) r * ncol + c;
+      double *cg = &cellgeo[5 * q];
+      cg[0] = 1.0e300;
+      cg[1] = -1.0e300;
+      cg[2] = atan2(x[js[0]][1] - ya, x[js[0]][0] - xa);
+      cg[3] = 0.0;
+      cg[4] = 0.0;
+      for (const int j : js) {
+        cg[0] = MIN(cg[0], x[j][2]);
+        cg[1] = MAX(cg[1], x[j][2]);
+        const double t = remainder(atan2(x[j][1] - ya, x[j][0] - xa) - cg[2], 2.0 * M_PI);
+        cg[3] = MIN(cg[3], t);
+        cg[4] = MAX(cg[4], t);
+      }
+      if (cg[4] - cg[3] > M_PI) continue;    // a cell around the axis: no angular range
+      cellok[q] = 1;
+      rowzlo[r] = MIN(rowzlo[r], cg[0]);
+      rowzhi[r] = MAX(rowzhi[r], cg[1]);
+    }
   double nesc = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -257,24 +277,11 @@ void ComputeTriaxial::contacts()
         // outside when a ray from the centre crosses the membrane surface an even number
         // of times (a grain in a fold of a wrinkled membrane can be farther from the axis
         // than the mean radius of its cell's nodes and still inside, and one next to a dent
-        // nearer and outside); the mean radius when the cells around are not all here
+        // nearer and outside); the mean radius when no cell at its height is here
         out = px * px + py * py > rl * rl;
-        {
-          // three nearly radial rays (a radial ray keeps its angle and height, so it
-          // crosses only cells next to the grain's); the majority of their parities, so
-          // that a ray through an edge of two triangles does not decide
-          const double rho = sqrt(px * px + py * py), ux = px / rho, uy = py / rho;
-          int odd = 0, valid = 0;
-          for (int k = -1; k <= 1; k++) {
-            const double cs = cos(1.0e-3 * k), sn = sin(1.0e-3 * k);
-            const double d[3] = {cs * ux - sn * uy, sn * ux + cs * uy, 1.0e-3 * k * k};
-            const int nc = ray_crossings(x[i], d, atan2(d[1], d[0]));
-            if (nc < 0) break;
-            valid++;
-            odd += nc % 2;
-          }
-          if (valid == 3) out = odd < 2;
-        }
+        bool decided = false;
+        const bool o = outside_surface(x[i], decided);
+        if (decided) out = o;
       } else {
         const double w = MIN(1.0, MAX(0.0, rf - r0));
         const double a = (1.0 - w) * arow[r0] + w * arow[r0 + 1];
@@ -292,46 +299,57 @@ void ComputeTriaxial::contacts()
 }
 
 /* ----------------------------------------------------------------------
-   crossings of the nearly radial ray p + t d (t > 0, angle thp about the axis) with the
-   membrane's centre surface (two triangles per cell, as its volume): a nearly radial ray
-   keeps its height and angle, so only the cells whose height range and angular range
-   hold those of p can be crossed (however folded the membrane is: the cells are found
-   from their nodes, not from the grid's undeformed layout); cells with a node that is not
-   on this rank are skipped (the ghost cutoff of the grain-node contacts covers the
-   membrane next to a grain); -1 when no cell of the rows at p's height is here
+   is the point p outside the membrane's closed surface (the node-centre triangles, two
+   per cell, as its volume)?  Three nearly radial rays from p (0 and +-1e-3 rad about the
+   axis; the majority of their parities decides, so that a ray through an edge shared by
+   two triangles does not): a radial ray keeps its height and angle, so it can cross only
+   the cells whose height range and angular range hold those of p, however folded the
+   membrane is (the cells are found from their nodes, not from the grid's undeformed
+   layout).  Cells with a node not on this rank are skipped (the ghost cutoff of the
+   grain-node contacts covers the membrane next to a grain); decided = false when no cell
+   at p's height is here.
 ------------------------------------------------------------------------- */
 
-int ComputeTriaxial::ray_crossings(const double *p, const double *d, double thp) const
+bool ComputeTriaxial::outside_surface(const double *p, bool &decided)
 {
   const int nrow = mem->nrow, ncol = mem->ncol;
   double **x = atom->x;
   const double zmargin = 1.0e-4, thmargin = 3.0e-3;
-  int n = 0, cells = 0;
+  const double px = p[0] - mem->xc, py = p[1] - mem->yc, rho = sqrt(px * px + py * py);
+  decided = false;
+  if (!(rho > 0.0)) return false;
+  const double thp = atan2(py, px);
+  cand.clear();
   for (int r = 0; r + 1 < nrow; r++) {
     if (p[2] < rowzlo[r] - zmargin || p[2] > rowzhi[r] + zmargin) continue;
-    const int b = r * ncol, u = (r + 1) * ncol;
     for (int c = 0; c < ncol; c++) {
-      const int c1 = (c + 1 == ncol) ? 0 : c + 1;
-      const int ka = b + c, kb = b + c1, kc = u + c, kd = u + c1;
-      const int ja = nodeidx[ka], jb = nodeidx[kb], jc = nodeidx[kc], jd = nodeidx[kd];
-      if (ja < 0 || jb < 0 || jc < 0 || jd < 0) continue;
-      const double zl = MIN(MIN(x[ja][2], x[jb][2]), MIN(x[jc][2], x[jd][2]));
-      const double zh = MAX(MAX(x[ja][2], x[jb][2]), MAX(x[jc][2], x[jd][2]));
-      if (p[2] < zl - zmargin || p[2] > zh + zmargin) continue;
-      // angular range of the four nodes about p's angle (remainders in (-pi, pi])
-      double lo = 1.0e300, hi = -1.0e300;
-      for (const int k : {ka, kb, kc, kd}) {
-        const double t = remainder(nodeth[k] - thp, 2.0 * M_PI);
-        lo = MIN(lo, t);
-        hi = MAX(hi, t);
-      }
-      if (lo > thmargin || hi < -thmargin || hi - lo > M_PI) continue;
-      cells++;
+      const long long q = (long long) r * ncol + c;
+      if (!cellok[q]) continue;
+      const double *cg = &cellgeo[5 * q];
+      if (p[2] < cg[0] - zmargin || p[2] > cg[1] + zmargin) continue;
+      const double t = remainder(thp - cg[2], 2.0 * M_PI);
+      if (t < cg[3] - thmargin || t > cg[4] + thmargin) continue;
+      cand.push_back((int) q);
+    }
+  }
+  if (cand.empty()) return false;
+  decided = true;
+  const double ux = px / rho, uy = py / rho;
+  int odd = 0;
+  for (int k = -1; k <= 1; k++) {
+    const double cs = cos(1.0e-3 * k), sn = sin(1.0e-3 * k);
+    const double d[3] = {cs * ux - sn * uy, sn * ux + cs * uy, 1.0e-3 * k * k};
+    int n = 0;
+    for (const int q : cand) {
+      const int r = q / ncol, c = q % ncol, c1 = (c + 1 == ncol) ? 0 : c + 1;
+      const int ja = nodeidx[r * ncol + c], jb = nodeidx[r * ncol + c1];
+      const int jc = nodeidx[(r + 1) * ncol + c], jd = nodeidx[(r + 1) * ncol + c1];
       if (DEMSPH::membrane_ray_crosses(p, d, x[ja], x[jb], x[jd])) n++;
       if (DEMSPH::membrane_ray_crosses(p, d, x[ja], x[jd], x[jc])) n++;
     }
+    odd += n % 2;
   }
-  return cells ? n : -1;
+  return odd < 2;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -60,11 +60,13 @@ class ComputeTriaxial : public Compute {
   DEMSPH::ClumpGeometry geom{"Compute triaxial"};
 
   void contacts();
-  int ray_crossings(const double *p, const double *d, double thp) const;
-  // per grid node of this rank (local or ghost): its atom index (-1: not here) and angle
-  // about the axis; per cell row r (rows r, r + 1): the z range of its nodes here
-  std::vector<int> nodeidx;
-  std::vector<double> nodeth, rowzlo, rowzhi;
+  bool outside_surface(const double *p, bool &decided);
+  // per grid node of this rank (local or ghost): its atom index (-1: not here); per cell
+  // (r, c) with its four nodes here: z range, angle of node (r, c) about the axis and the
+  // range of the four nodes' angles relative to it (cellok 0: not here); per cell row r
+  // (rows r, r + 1): the z range of its nodes here
+  std::vector<int> nodeidx, cellok, cand;
+  std::vector<double> cellgeo, rowzlo, rowzhi;
 };
 
 }    // namespace LAMMPS_NS
