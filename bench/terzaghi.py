@@ -179,9 +179,9 @@ neigh_modify delay 0 every 1 check yes
 """
 
 
-def darcy(nc, b=1.0, steps=600, nprocs=1):
-    """Fully periodic cube of NCOL^3 fixed grains and fluid, body force b along z:
-    K = k / gamma_w = q / (rho0 b)."""
+def _periodic_bed(nc):
+    """Input of the fully periodic cube of NCOL^3 lattice grains and saturated fluid at
+    spacing L / nc (the bed of darcy() and affine_storage()); returns (input, L)."""
     g = geometry()
     L, dx = g["L"], g["L"] / nc
     h = HDX * dx if HDX else H_SPH
@@ -196,7 +196,16 @@ set group fluid mass $({RHO0}*{dx}^3)
 """ + SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=RHO0 * C0**2 / 7, kn=KN, dx=dx,
                  roles="fluid boundary solid") + f"""
 set_sph fluid saturate density {RHO0}
-fix drag grains sph/drag property none
+"""
+    return inp, L
+
+
+def darcy(nc, b=1.0, steps=600, nprocs=1):
+    """Fully periodic cube of NCOL^3 fixed grains and fluid, body force b along z:
+    K = k / gamma_w = q / (rho0 b)."""
+    g = geometry()
+    inp, L = _periodic_bed(nc)
+    inp += f"""fix drag grains sph/drag property none
 fix g fluid gravity {b} vector 0 0 1
 fix nf fluid nve
 variable pz atom mass*vz
@@ -227,23 +236,10 @@ def affine_storage(nc, strains=(1e-3, 2e-3), nprocs=1):
     volume falls by e V, so rho_f / rho0 = n / (n - e) and the Tait pressure rises by
     B [(n / (n - e))^7 - 1] ~ K_f e / n: the storage n / K_f of c_v.  Returns, per strain,
     the measured mean pressure rise of the fluid and that value."""
-    g = geometry()
-    L, dx = g["L"], g["L"] / nc
-    h = HDX * dx if HDX else H_SPH
-    n = g["n"]
+    n = geometry()["n"]
     B = RHO0 * C0**2 / 7
-    inp = HEAD.format(zb="p", L=L, zlo=0, zhi=L)
-    inp += GRAINS.format(a=g["a"], z0=0.5 * g["a"], L=L, nl=NCOL, D=D, rhos=RHO_S, zmon=-1)
-    inp += f"""
-lattice sc {dx} origin 0.5 0.5 0.5
-create_atoms 1 box
-group fluid type 1
-set group fluid diameter 1e-4
-set group fluid mass $({RHO0}*{dx}^3)
-""" + SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=B, kn=KN, dx=dx,
-                 roles="fluid boundary solid") + f"""
-set_sph fluid saturate density {RHO0}
-variable pa atom d_demsph_pf
+    inp, _ = _periodic_bed(nc)
+    inp += f"""variable pa atom d_demsph_pf
 compute pf fluid reduce ave v_pa
 variable vol equal vol
 thermo_style custom step c_pf v_vol
