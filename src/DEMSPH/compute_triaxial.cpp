@@ -25,7 +25,6 @@
 #include "update.h"
 
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -182,11 +181,11 @@ void ComputeTriaxial::contacts()
     loc[1] += mem->backstop_radial[1];
   }
 
-  // escapes: grain centres beyond an end plane or outside the membrane at their angle and
-  // height: farther from the axis than the mean radius of the four nodes of the grid cell
-  // they lie in (the nodes are on this rank or its ghosts for any grain near the membrane);
-  // a grain whose cell is not here is far from the membrane: inside or outside the circle
-  // with the row polygons' area about their centroid (linear between rows)
+  // escapes: grain centres beyond an end plane or outside the membrane's closed surface
+  // (outside_surface: rays against the node triangles), when the four nodes of its cell
+  // (from its height and angle) are here; a grain whose cell is not here is far from the
+  // membrane: inside or outside the circle with the row polygons' area about their
+  // centroid (linear between rows)
   const double H = mem->height, zbot = mem->zbot, ztop = mem->ztop, xa = mem->xc, ya = mem->yc;
   const double rows_per_z = (H > 0.0) ? (nrow - 1) / H : 0.0;
   const double *arow = mem->arow.data(), *xrow = mem->xrow.data(), *yrow = mem->yrow.data();
