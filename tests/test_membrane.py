@@ -14,11 +14,13 @@ R_IN, DM, H, NCOL, NROW = 12.5e-3, 0.87e-3, 48e-3, 45, 28
 RC = R_IN + 0.5 * DM
 
 
-def write_scene(path, grains=()):
-    """Data file: membrane grid (type 2, IDs 1..NROW*NCOL, row-major, counterclockwise) and
-    grains (type 1) given as (x, y, z, D, a, ex, ey, ez)."""
+def write_scene(path, grains=(), nodes=None):
+    """Data file: membrane grid (type 2, IDs 1..NROW*NCOL, row-major, counterclockwise; the
+    regular grid unless nodes are given) and grains (type 1) given as (x, y, z, D, a, ex, ey,
+    ez)."""
     from demsph.specimen import membrane_grid
-    nodes = membrane_grid(R_IN, DM, H, NCOL, NROW)
+    if nodes is None:
+        nodes = membrane_grid(R_IN, DM, H, NCOL, NROW)
     n = len(nodes) + len(grains)
     with open(path, "w") as fp:
         fp.write(f"membrane test scene\n\n{n} atoms\n2 atom types\n\n")
@@ -26,7 +28,7 @@ def write_scene(path, grains=()):
         for k, x in enumerate(nodes):
             fp.write(f"{k + 1} 2 {DM} 1100 {x[0]:.15g} {x[1]:.15g} {x[2]:.15g}\n")
         for g, (x, y, z, D, a, *_) in enumerate(grains):
-            fp.write(f"{len(nodes) + g + 1} 1 {D + 2 * a} 2650 {x} {y} {z}\n")
+            fp.write(f"{len(nodes) + g + 1} 1 {D + 2 * a} 2650 {x:.17g} {y:.17g} {z:.17g}\n")
         fp.write("\nClumps\n\n")
         for k in range(len(nodes)):
             fp.write(f"{k + 1} 0 0 1 0\n")
@@ -291,7 +293,7 @@ def _ray_inside(p, tris):
     return res
 
 
-@pytest.mark.parametrize("nprocs", [1, 2])
+@pytest.mark.parametrize("nprocs", [1, 2, 3])
 def test_escapes_of_a_wrinkled_membrane_are_those_outside_its_surface(tmp_path, nprocs):
     """A wrinkled membrane (every node moved radially by up to +-1.5 mm and along the ring by
     up to 0.4 of a spacing, as the membrane draped over the dense Table-3 specimen, whose
@@ -301,8 +303,8 @@ def test_escapes_of_a_wrinkled_membrane_are_those_outside_its_surface(tmp_path, 
     four nodes of the cell a grain lies in (compute triaxial's former test) is wrong for 27
     of the 400 (12 in folds counted as escaped, 15 next to dents missed; in the dense
     Table-3 test the one 'escape' at 3.8 % axial strain was a grain in a fold, touching four
-    nodes); with the ray test of compute triaxial the count is the truth's (227), on 1 and
-    2 ranks."""
+    nodes); with the ray test of compute triaxial the count is the truth's (227), on 1, 2
+    and 3 ranks."""
     from demsph.specimen import membrane_grid
     rng = np.random.default_rng(11)
     nodes = membrane_grid(R_IN, DM, H, NCOL, NROW)
@@ -332,18 +334,7 @@ def test_escapes_of_a_wrinkled_membrane_are_those_outside_its_surface(tmp_path, 
         c0 = min(NCOL - 1, int(u))
         cell = [G[r0, c0], G[r0, (c0 + 1) % NCOL], G[r0 + 1, c0], G[r0 + 1, (c0 + 1) % NCOL]]
         old_wrong += (rg > np.mean([np.hypot(q[0], q[1]) for q in cell])) != (not ins[0])
-    (tmp_path / "scene.data").write_text("")
-    n = len(nodes) + len(grains)
-    with open(tmp_path / "scene.data", "w") as fp:
-        fp.write(f"wrinkled membrane\n\n{n} atoms\n2 atom types\n\n")
-        fp.write("-0.03 0.03 xlo xhi\n-0.03 0.03 ylo yhi\n-0.01 0.06 zlo zhi\n\nAtoms # sphere\n\n")
-        for k, x in enumerate(nodes):
-            fp.write(f"{k + 1} 2 {DM} 1100 {x[0]:.15g} {x[1]:.15g} {x[2]:.15g}\n")
-        for g, (x, y, z, D, *_) in enumerate(grains):
-            fp.write(f"{len(nodes) + g + 1} 1 {D} 2650 {x:.17g} {y:.17g} {z:.17g}\n")
-        fp.write("\nClumps\n\n")
-        for k in range(n):
-            fp.write(f"{k + 1} 0 0 1 0\n")
+    write_scene(tmp_path / "scene.data", grains, nodes)
     log = run_lmp(BASE + FIX + "\n" + OUT + "run 0\n", tmp_path, nprocs)
     got = thermo_last(log)["c_tx[10]"]
     print("outside (truth)", truth_out, "wrong by the former mean-radius test", old_wrong, "compute triaxial", got)
