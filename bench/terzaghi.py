@@ -2,6 +2,7 @@
 """Terzaghi 1-D consolidation of a saturated grain column with a drained top (fix sph/open).
 
   python bench/terzaghi.py [--nc 4 6 8] [--nprocs 1]     -> bench/RESULTS_terzaghi.md
+  python bench/terzaghi.py --wallsolid auto ...          -> bench/RESULTS_terzaghi_wallsolid.md
 
 Scene (all three runs share it; doc/terzaghi.rst):
   grains: single spheres D = 4.5 mm (Table-3 sphere size), 2650 kg/m3, on a simple-cubic
@@ -169,9 +170,10 @@ set type 4 diameter {D}
 set type 4 density {rhos}
 """
 IMAGE = False   # True: see bench/RESULTS_terzaghi.md, notes
+WALLSOLID = 0.0  # pair sph/porous wallsolid of the consolidation column (--wallsolid; auto: 1 - n)
 
 SPH = r"""
-pair_style hybrid/overlay granular/clump property none sph/porous h {h} rho0 {rho0} c0 {c0} mu {mu} wall extrapolate gravity 0 0 0 pback {pback} property none
+pair_style hybrid/overlay granular/clump property none sph/porous h {h} rho0 {rho0} c0 {c0} mu {mu} wall extrapolate gravity 0 0 0 pback {pback} property none wallsolid {ws}
 pair_coeff 3 3 granular/clump kn {kn} kt {kn} mu 0.5
 pair_coeff * * sph/porous {roles}
 neighbor $(0.15*{dx}) bin
@@ -194,7 +196,7 @@ group fluid type 1
 set group fluid diameter 1e-4
 set group fluid mass $({RHO0}*{dx}^3)
 """ + SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=RHO0 * C0**2 / 7, kn=KN, dx=dx,
-                 roles="fluid boundary solid") + f"""
+                 roles="fluid boundary solid", ws=0) + f"""
 set_sph fluid saturate density {RHO0}
 """
     return inp, L
@@ -348,7 +350,7 @@ def consolidation(nc, nrun=None, nprocs=1, every=50, nsettle=600, mid="", tail="
                                                                g["F0"], n=nramp)
     kw = dict(zp=zp, dx=dx, L=L, T=T, zf=zf, rho0=RHO0, h=h, kn=KN, F=g["F0"], F1=F1,
               sph=SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=pback, kn=KN, dx=dx,
-                             roles="fluid boundary solid solid"),
+                             roles="fluid boundary solid solid", ws=WALLSOLID),
               pback=pback, zb=2 * g["a"], every=every, dt=DT, nsettle=nsettle, nrun=nrun,
               dz=H / 6, H=H, pevery=every * 5, mid=mid, tail=tail, damp=damp,
               image=IMAGE_GRAINS.format(zlo=-2 * h - 0.1 * dx, D=D, rhos=RHO_S, L=L) if image else "")
@@ -433,7 +435,11 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--nc", type=int, nargs="+", default=[4, 6, 8])
     ap.add_argument("--nprocs", type=int, default=1)
+    ap.add_argument("--wallsolid", default="0",
+                    help="pair sph/porous wallsolid of the column (a number, or auto: 1 - n)")
     args = ap.parse_args()
+    global WALLSOLID
+    WALLSOLID = 1.0 - geometry()["n"] if args.wallsolid == "auto" else float(args.wallsolid)
     oed = oedometer()
     print("oedometer", oed, flush=True)
     lines = []
@@ -486,7 +492,16 @@ def write_results(oed, lines):
         for row in c["table"][::4]:
             out.append("| {:.3f} | {:.1f} | {:.1f} | {:.4e} | {:.4e} |".format(*row))
         out.append("")
-    (HERE / "RESULTS_terzaghi.md").write_text("\n".join(out) + "\n")
+    # the hand-written notes (from the first "## Notes" heading on) are kept; a run with
+    # --wallsolid writes its own file, so that the default's tables stay
+    name = "RESULTS_terzaghi.md" if WALLSOLID == 0 else "RESULTS_terzaghi_wallsolid.md"
+    if WALLSOLID != 0:
+        out.insert(2, f"pair sph/porous wallsolid {WALLSOLID:.6f} in the consolidation column.")
+        out.insert(3, "")
+    path = HERE / name
+    old = path.read_text() if path.exists() else ""
+    notes = old[old.find("\n## Notes") + 1:] if "\n## Notes" in old else ""
+    path.write_text("\n".join(out) + "\n" + notes)
 
 
 if __name__ == "__main__":

@@ -191,7 +191,13 @@ def test_drained_and_undrained_reach_the_same_stress_ratio(cons, tmp_path):
     changes the undrained q, u, p' by 1-4 % in 1 % bins to 5 %, examples/triaxial_undrained
     README).  At large strain both paths approach the critical state, the same stress ratio
     q/p'.  Measured (mean of the outputs at 8-10 %): drained 1.408, undrained 1.484 (5.4 %
-    apart; the README's dry example: 1.44 at 12-15 % drained, 1.38 at 8-10 % undrained).  The
+    apart; the README's dry example: 1.44 at 12-15 % drained, 1.38 at 8-10 % undrained; at
+    2e-6 s).  At the present 1.5e-6 s (25 Dec 2026): drained 1.367, undrained 1.169, 14.5 %
+    apart, close to the bound: at 8-10 % the dense drained specimen still dilates, so its
+    ratio is above the critical-state one (examples/triaxial_drained/dense.txt, the quick
+    dense specimen drained: d eps_v / d eps_q -0.51 at 8-10 % and -0.22 at 12-14 %, q/p' 1.26 and
+    1.14 there), while the undrained ratio at 8-10 % is that of the drained run at 10-14 %
+    (1.17 / 1.14).  A comparison at critical state needs larger strains than this test's.  The
     bound 15 % is one and a half times the +-10 % scatter of single 2 % bins of this
     200-clump specimen (examples/triaxial_drained/README.md); it holds the README's 4 % (dense)
     and 8 % (loose) differences.  Fails if the undrained path used the total mean stress
@@ -237,15 +243,16 @@ def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
     bin from 1 to 5 % within 12 % and their mean within 6 % of the dry; the mean excess pore
     pressure |u| < 5 % of sigma3 (measured down to -2.5 kPa: the fluid lags the dilation);
     fluid mass inside + deleted - created = the initial to 1e-12 relative (printed with 15
-    digits); the dense specimen draws fluid in (V_out < 0) for at least a quarter of its
-    volume gain -dV.  Measured V_out / -dV at 5 %: 0.52 (1 rank, every 20, the bench's
-    restart) and 1.47 (this fixture, 2 ranks, every auto, 22 Dec 2026; 1.46 at dx 3.5 mm):
-    the output's dV_f column shows the SPH fluid's own volume growing 2.4 times as fast as
-    the pore volume (fluid moving into the band next to the membrane, where the kernel
-    porosity is 0.63-0.73), not the EOS storage (-0.92 of -dV, the other way); not resolved,
-    examples/triaxial_undrained/README.md.  A sealed base (no inflow,
-    V_out = 0) fails the last assertion (by construction; not run).  About 40 s with the
-    fixture."""
+    digits); the fluid drawn in through the base, -V_out, is the specimen's volume gain -dV
+    within 15 % (the pore fluid is nearly incompressible: the EOS storage is a few per cent
+    of it).  Measured with the example's default wallsolid auto (25 Dec 2026, this fixture,
+    2 ranks, every auto): -V_out / -dV at 5 % 1.037 and 1.044 (two runs), the fluid's own
+    volume change dV_f 1.07 of -dV, the storage -0.03 of it, the mean excess pore pressure
+    -0.02 kPa at 4-5 %.  With wallsolid 0 (the former default) it was 1.47 (dV_f 2.38, the
+    storage -0.92): the kernel's reach beyond the membrane counted as pore space drew fluid
+    into the band next to it (examples/triaxial_undrained/README.md), and this assertion
+    fails.  A sealed base (no inflow, V_out = 0) fails it too (by construction; not run).
+    About 40 s with the fixture."""
     info = cons["info"]
     n = int(np.ceil(0.05 * 0.04696 / (0.05 * DT)))
     wd = tmp_path / "dry"
@@ -274,7 +281,7 @@ def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
     assert np.allclose(m, m[0], rtol=1e-12, atol=0)
     vout, dv = sat[-1, 8], sat[-1, 9]
     print("V_out", vout, "-dV", -dv, "dV_f", sat[-1, 18], "stored", sat[-1, 19], "dV_sph", sat[-1, 20])
-    assert dv > 0 and vout < -0.25 * dv
+    assert dv > 0 and -vout == pytest.approx(dv, rel=0.15), (vout, dv)
 
 
 def test_drain_bad_value_stops_before_anything_runs(tmp_path):

@@ -154,6 +154,7 @@ void PairSPHPorous::set_defaults()
   pback_auto = 1;    // default: pback auto (B = rho0 c0^2 / 7); pback 0 for the bare Tait law
   wall_extrapolate = 0;
   eps_normalized = 0;
+  wallsolid = 0.0;
   gvec[0] = gvec[1] = gvec[2] = 0.0;
   lambda_set = 0;
   visc_all = 1;
@@ -166,7 +167,8 @@ void PairSPHPorous::set_defaults()
 /* ----------------------------------------------------------------------
    pair_style sph/porous h H rho0 R c0 C mu MU [lambda L] [alpha A] [viscosity all|approaching]
                          [wall summation|extrapolate] [gravity gx gy gz] [pback P]
-                         [epsmin E] [porosity normalized|plain] [property NAME|none]
+                         [epsmin E] [porosity normalized|plain] [wallsolid PHI]
+                         [property NAME|none]
                          [dtcheck error|warn|no] [every N]
 ------------------------------------------------------------------------- */
 
@@ -226,6 +228,10 @@ void PairSPHPorous::settings(int narg, char **arg)
       if (strcmp(val, "normalized") == 0) eps_normalized = 1;
       else if (strcmp(val, "plain") == 0) eps_normalized = 0;
       else error->all(FLERR, "Illegal pair_style sph/porous porosity {}: must be normalized or plain", val);
+    } else if (strcmp(kw, "wallsolid") == 0) {
+      wallsolid = utils::numeric(FLERR, val, false, lmp);
+      if (wallsolid < 0.0 || wallsolid >= 1.0)
+        error->all(FLERR, "Illegal pair_style sph/porous wallsolid {}: must be in [0,1)", val);
     } else if (strcmp(kw, "dtcheck") == 0) {
       dtcheck = DEMSPH::parse_dtcheck(lmp, "pair_style sph/porous", val);
     } else if (strcmp(kw, "every") == 0) {
@@ -241,6 +247,12 @@ void PairSPHPorous::settings(int narg, char **arg)
   if (rv < 0.0) error->all(FLERR, "pair_style sph/porous: missing rho0");
   if (cv < 0.0) error->all(FLERR, "pair_style sph/porous: missing c0");
   if (mv < 0.0 && !lambda_set) error->all(FLERR, "pair_style sph/porous: missing mu (or lambda)");
+  if (wallsolid > 0.0 && !wall_extrapolate)
+    error->all(FLERR, "pair_style sph/porous wallsolid {} requires wall extrapolate (with wall "
+               "summation the boundary particles' Tait pressure would see the wall's solid)", wallsolid);
+  if (wallsolid > 0.0 && eps_normalized)
+    error->all(FLERR, "pair_style sph/porous wallsolid {} cannot be combined with porosity "
+               "normalized (which gives the walls no solid volume)", wallsolid);
   h = hv;
   rho0 = rv;
   c0 = cv;
@@ -605,15 +617,33 @@ void PairSPHPorous::compute(int eflag, int vflag)
       // (only read by fix sph/drag, and by the Tait pressure of wall summation) stays plain
       solid += volume(j) * kernel.w(sqrt(rsq)) * ((eps_normalized && ri == FLUID) ? ainv[j] : 1.0);
     }
-    for (int jj = sum_sph ? ns : jnum; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const int rj = role[type[j]];
-      if (rj != FLUID && rj != BOUNDARY) continue;
-      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      rsum += kernel.w(sqrt(rsq));
+    // wallsolid PHI: the boundary particles' volumes m_b / rho0 count as solid with the
+    // fraction PHI (the packing continued into the wall), sum_b PHI (m_b / rho0) W_ib; a
+    // boundary particle counts its own volume too
+    double wsol = (wallsolid > 0.0 && ri == BOUNDARY) ? rmass[i] * w0 : 0.0;
+    if (sum_sph) {
+      for (int jj = ns; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const int rj = role[type[j]];
+        if (rj != FLUID && rj != BOUNDARY) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k) continue;
+        const double w = kernel.w(sqrt(rsq));
+        rsum += w;
+        if (rj == BOUNDARY) wsol += rmass[j] * w;
+      }
+    } else if (wallsolid > 0.0) {
+      for (int jj = ns; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (role[type[j]] != BOUNDARY) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq_k) continue;
+        wsol += rmass[j] * kernel.w(sqrt(rsq));
+      }
     }
+    if (wallsolid > 0.0) solid += wallsolid * wsol / rho0;
     double e = 1.0 - solid;
     if (e < epsmin) {
       e = epsmin;
@@ -706,6 +736,9 @@ void PairSPHPorous::compute(int eflag, int vflag)
     gf[i][0] = gf[i][1] = gf[i][2] = 0.0;
     if ((ri != FLUID && ri != BOUNDARY) || !(eps[i] < 1.0)) continue;
     if (eps_normalized && ri == BOUNDARY) continue;    // normalized: walls take no grain share
+    // wallsolid: a boundary particle's porosity is below 1 from its own wall solid; its
+    // gradient is read only by the grains in its list
+    if (ri == BOUNDARY && nsolid[i] == 0) continue;
     DEMSPH::CorrectedGradient cg;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
@@ -834,6 +867,27 @@ void PairSPHPorous::compute(int eflag, int vflag)
       if (rsq >= cutsq_k || rsq == 0.0) continue;
       double w, fdw;
       kernel.w_and_grad(sqrt(rsq), w, fdw);    // grad_i W_ij = (dx, dy, dz) fdw
+      // wallsolid PHI: the wall's solid in the kernel of fluid particle a takes its share
+      // PHI (m_b / rho0) W_ab of the mixture pressure force -V_a G_a, as a grain does
+      if (wallsolid > 0.0 && ri != rj) {
+        const int a = (ri == FLUID) ? i : j, b = (ri == FLUID) ? j : i;
+        const double c = -wallsolid * rmass[b] / rho0 * w * vol(a);
+        const double ex = c * gf[a][0], ey = c * gf[a][1], ez = c * gf[a][2];
+        if (newton_pair || b < nlocal) {
+          f[b][0] += ex;
+          f[b][1] += ey;
+          f[b][2] += ez;
+        }
+        if (newton_pair || a < nlocal) {
+          f[a][0] -= ex;
+          f[a][1] -= ey;
+          f[a][2] -= ez;
+        }
+        if (vflag_either) {
+          const double sg = (b == i) ? 1.0 : -1.0;    // x_b - x_a
+          ev_tally_xyz(b, a, nlocal, newton_pair, 0.0, 0.0, ex, ey, ez, sg * dx, sg * dy, sg * dz);
+        }
+      }
       double s = -vi * vol(j) * (pi + pf[j]) * fdw;
       if (viscous) {
         const double vdx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
@@ -1003,24 +1057,25 @@ void PairSPHPorous::read_restart(FILE *fp)
 
 void PairSPHPorous::write_restart_settings(FILE *fp)
 {
-  double d[12] = {h, rho0, c0, mu, lambda, epsmin, B, pback, gvec[0], gvec[1], gvec[2], alpha};
+  double d[13] = {h, rho0, c0, mu, lambda, epsmin, B, pback, gvec[0], gvec[1], gvec[2], alpha,
+                  wallsolid};
   // the clump property: kept only if it was given explicitly (length 0 otherwise)
   const std::string prop = geom.is_explicit() ? geom.property() : std::string();
   int n[7] = {lambda_set, visc_all, dtcheck, wall_extrapolate, (int) prop.size(), every, eps_normalized};
-  fwrite(d, sizeof(double), 12, fp);
+  fwrite(d, sizeof(double), 13, fp);
   fwrite(n, sizeof(int), 7, fp);
   if (n[4]) fwrite(prop.c_str(), sizeof(char), n[4], fp);
 }
 
 void PairSPHPorous::read_restart_settings(FILE *fp)
 {
-  double d[12];
+  double d[13];
   int n[7];
   if (comm->me == 0) {
-    utils::sfread(FLERR, d, sizeof(double), 12, fp, nullptr, error);
+    utils::sfread(FLERR, d, sizeof(double), 13, fp, nullptr, error);
     utils::sfread(FLERR, n, sizeof(int), 7, fp, nullptr, error);
   }
-  MPI_Bcast(d, 12, MPI_DOUBLE, 0, world);
+  MPI_Bcast(d, 13, MPI_DOUBLE, 0, world);
   MPI_Bcast(n, 7, MPI_INT, 0, world);
   std::vector<char> prop(n[4] + 1, '\0');
   if (n[4] > 0) {
@@ -1029,7 +1084,7 @@ void PairSPHPorous::read_restart_settings(FILE *fp)
   }
   set_defaults();
   h = d[0], rho0 = d[1], c0 = d[2], mu = d[3], lambda = d[4], epsmin = d[5], B = d[6], pback = d[7];
-  gvec[0] = d[8], gvec[1] = d[9], gvec[2] = d[10], alpha = d[11];
+  gvec[0] = d[8], gvec[1] = d[9], gvec[2] = d[10], alpha = d[11], wallsolid = d[12];
   lambda_set = n[0], visc_all = n[1], dtcheck = n[2], wall_extrapolate = n[3], every = n[5];
   eps_normalized = n[6];
   if (n[4] > 0) geom.parse(prop.data());

@@ -59,6 +59,9 @@ class PairSPHPorous : public Pair {
   int eps_normalized;              // porosity: each grain's volume spread over the fluid
                                    // particles in reach with weights summing to one (1), or
                                    // the plain kernel sum (0, the default)
+  double wallsolid;                // solid fraction of the boundary particles' volumes in the
+                                   // fluid's porosity sum (wallsolid PHI; 0: walls count as
+                                   // pore space, the default)
   double gvec[3];                  // gravity for the extrapolated wall pressure
   int *role;                       // per type: NONE, FLUID, BOUNDARY, SOLID
   double B;                        // Tait stiffness c0^2 rho0 / gamma
