@@ -1055,6 +1055,9 @@ void PairSPHPorous::read_restart(FILE *fp)
     for (int j = i; j <= atom->ntypes; j++) setflag[i][j] = 1;
 }
 
+// format of the restart settings, written as -RESTART_FORMAT first (2: with wallsolid)
+static constexpr double RESTART_FORMAT = 2.0;
+
 void PairSPHPorous::write_restart_settings(FILE *fp)
 {
   double d[13] = {h, rho0, c0, mu, lambda, epsmin, B, pback, gvec[0], gvec[1], gvec[2], alpha,
@@ -1062,6 +1065,10 @@ void PairSPHPorous::write_restart_settings(FILE *fp)
   // the clump property: kept only if it was given explicitly (length 0 otherwise)
   const std::string prop = geom.is_explicit() ? geom.property() : std::string();
   int n[7] = {lambda_set, visc_all, dtcheck, wall_extrapolate, (int) prop.size(), every, eps_normalized};
+  // format marker: a negative first value (h > 0 opened the 12-value format of restart files
+  // written before wallsolid, which read_restart_settings still reads)
+  const double marker = -RESTART_FORMAT;
+  fwrite(&marker, sizeof(double), 1, fp);
   fwrite(d, sizeof(double), 13, fp);
   fwrite(n, sizeof(int), 7, fp);
   if (n[4]) fwrite(prop.c_str(), sizeof(char), n[4], fp);
@@ -1072,7 +1079,19 @@ void PairSPHPorous::read_restart_settings(FILE *fp)
   double d[13];
   int n[7];
   if (comm->me == 0) {
-    utils::sfread(FLERR, d, sizeof(double), 13, fp, nullptr, error);
+    double first;
+    utils::sfread(FLERR, &first, sizeof(double), 1, fp, nullptr, error);
+    if (first < 0.0) {
+      if (first != -RESTART_FORMAT)
+        error->one(FLERR, "Pair sph/porous: restart settings of an unknown format {} (this "
+                   "build reads {} and the format before it)", -first, RESTART_FORMAT);
+      utils::sfread(FLERR, d, sizeof(double), 13, fp, nullptr, error);
+    } else {
+      // written before wallsolid: h first, 12 values, no wallsolid (0)
+      d[0] = first;
+      utils::sfread(FLERR, d + 1, sizeof(double), 11, fp, nullptr, error);
+      d[12] = 0.0;
+    }
     utils::sfread(FLERR, n, sizeof(int), 7, fp, nullptr, error);
   }
   MPI_Bcast(d, 13, MPI_DOUBLE, 0, world);
