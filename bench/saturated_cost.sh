@@ -3,7 +3,9 @@
 # the shearing stage to eamax (default 5 %) on 2 ranks, dry (in.triaxial_undrained, dense)
 # and saturated (in.triaxial_undrained_saturated from its consolidated restart) at coupling
 # intervals EVERY..., alternated REPEATS times; LAMMPS's Loop time of the shearing run.
-# Usage: source build/env.sh; bash bench/saturated_cost.sh [WORKDIR] [REPEATS] [EVERY...]
+# WALLSOLIDS (environment, default "auto", the input's default): the -var wallsolid values
+# of the saturated runs, each run at every EVERY (e.g. WALLSOLIDS="0 auto").
+# Usage: source build/env.sh; [WALLSOLIDS="0 auto"] bash bench/saturated_cost.sh [WORKDIR] [REPEATS] [EVERY...]
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")/.." && pwd)
 W=${1:-/tmp/saturated_cost}; R=${2:-2}; shift 2 || true
@@ -20,10 +22,12 @@ for r in $(seq "$R"); do
   # shellcheck disable=SC2086
   run -in in.triaxial_undrained $args -var prep grain_dense -var eamax 0.05 -var out dry.txt -log log.dry
   echo "repeat $r dry: $(shear log.dry)"
-  for e in $EVERY; do
-    # shellcheck disable=SC2086
-    run -in in.triaxial_undrained_saturated $args -var dx 5.36e-3 -var layers 3 -var nsat 3000 -var eamax 0.05 \
-        -var skip12 yes -var every "$e" -var out sat$e.txt -log log.sat$e
-    echo "repeat $r saturated every $e: $(shear log.sat$e)"
+  for ws in ${WALLSOLIDS:-auto}; do
+    for e in $EVERY; do
+      # shellcheck disable=SC2086
+      run -in in.triaxial_undrained_saturated $args -var dx 5.36e-3 -var layers 3 -var nsat 3000 -var eamax 0.05 \
+          -var skip12 yes -var every "$e" -var wallsolid "$ws" -var out sat$e.txt -log log.sat$e
+      echo "repeat $r saturated every $e wallsolid $ws: $(shear log.sat$e)"
+    done
   done
 done
