@@ -183,49 +183,58 @@ run             {n}
 """
 
 
+EAMAX_RATIO, LATE_RATIO = 0.15, 0.12    # sheared to 15 %, ratios over 12-15 %
+
+
 def test_drained_and_undrained_reach_the_same_stress_ratio(cons, tmp_path):
     """Drained vs undrained consistency: from the one consolidated restart of the fixture
-    (dense, porosity 0.304), a drained test (membrane at 50 kPa) and an undrained one (fix
-    servo/undrained, membrane at 50 kPa - u) sheared to 10 % axial strain at 0.1 m/s (twice
-    the example's speed, to keep the test cheap: 23 700 steps each, dry: the fluid's EOS field
-    changes the undrained q, u, p' by 1-4 % in 1 % bins to 5 %, examples/triaxial_undrained
-    README).  At large strain both paths approach the critical state, the same stress ratio
-    q/p'.  Measured (mean of the outputs at 8-10 %): drained 1.408, undrained 1.484 (5.4 %
-    apart; the README's dry example: 1.44 at 12-15 % drained, 1.38 at 8-10 % undrained; at
-    2e-6 s).  At the present 1.5e-6 s (25 Dec 2026): drained 1.367, undrained 1.169, 14.5 %
-    apart, close to the bound: at 8-10 % the dense drained specimen still dilates, so its
-    ratio is above the critical-state one (examples/triaxial_drained/dense.txt, the quick
-    dense specimen drained: d eps_v / d eps_q -0.51 at 8-10 % and -0.22 at 12-14 %, q/p' 1.26 and
-    1.14 there), while the undrained ratio at 8-10 % is that of the drained run at 10-14 %
-    (1.17 / 1.14).  A comparison at critical state needs larger strains than this test's.  The
-    bound 15 % is one and a half times the +-10 % scatter of single 2 % bins of this
-    200-clump specimen (examples/triaxial_drained/README.md); it holds the README's 4 % (dense)
-    and 8 % (loose) differences.  Fails if the undrained path used the total mean stress
-    p' + u instead of p' (checked once: undrained ratio 2.417).  About 40-60 s with the
+    (dense, porosity 0.304, consolidated at 50 kPa), an undrained test (fix servo/undrained,
+    membrane at 50 kPa - u) and two drained ones (membrane at 50 kPa, and at 250 kPa) sheared
+    to 15 % axial strain at 0.1 m/s (twice the example's speed, to keep the test cheap: 35 600
+    steps each, dry: the fluid's EOS field changes the undrained q, u, p' by 1-4 % in 1 % bins
+    to 5 %, examples/triaxial_undrained/README.md); q/p' and p' are the means over the outputs
+    at 12-15 %.  At large strain both kinds of path approach the critical state, where q/p'
+    is the critical-state ratio *at the path's mean effective stress*: in this model it falls
+    with the stress level (the dense specimen dilates less under a higher cell pressure, and
+    the membrane drapes deeper over the grains), and the undrained path ends at a p' several
+    times the drained 50 kPa test's.  So the drained test that is compared is the one at the
+    undrained path's stress level (250 kPa: p' 393 kPa against the undrained path's 299 kPa).
+    Measured (25 Dec 2026): q/p' undrained 1.088, drained at 250 kPa 1.090 (0.2 % apart),
+    drained at 50 kPa 1.236 (p' 85 kPa); at 8-10 % (a one-off run) 1.169, 1.140 and 1.343.  Asserted: the
+    undrained ratio within 5 % of the drained one at 250 kPa (25 times the measured
+    difference, half the +-10 % scatter of single 2 % bins of this 200-clump specimen,
+    examples/triaxial_drained/README.md), the two p' within a factor 2 of
+    each other, and the drained ratio at 50 kPa above that at 250 kPa (13 % measured).
+    Fails if the undrained path used the total mean stress p' + u instead of p' (checked
+    once: ratio 2.417) or if the servo did not hold the volume (the path would be a drained
+    one at 50 kPa).  (Until 25 Dec 2026 this test compared with the 50 kPa drained test only,
+    at 8-10 % and within 15 %: 1.169 against 1.367, 14.5 % apart.)  About 40 s with the
     fixture."""
     info = cons["info"]
     common = dict(H0=f"{info['H0']:.12g}", nrow=info["nrow"], ncol=info["ncol"],
                   first=info["first"], v=0.1)
-    n = int(np.ceil(0.10 * 0.04742 / (0.1 * DT)))
-    scenes = {
-        "drained": DRY.format(servo="", pressure="50e3", q="c_tx[5]-50e3",
-                              pp="(c_tx[5]+2*50e3)/3", n=n, **common),
-        "undrained": DRY.format(
-            servo="fix und all servo/undrained triaxial tx sigma3 50e3 kskel 1e7\n"
-                  "variable p3 equal 50e3-f_und", pressure="v_p3", q="f_und[6]",
-            pp="f_und[7]", n=n, **common),
-    }
-    ratio = {}
+    n = int(np.ceil(EAMAX_RATIO * 0.04742 / (0.1 * DT)))
+    scenes = {"undrained": DRY.format(
+        servo="fix und all servo/undrained triaxial tx sigma3 50e3 kskel 1e7\n"
+              "variable p3 equal 50e3-f_und", pressure="v_p3", q="f_und[6]",
+        pp="f_und[7]", n=n, **common)}
+    for s3 in ("50e3", "250e3"):
+        scenes["drained " + s3] = DRY.format(servo="", pressure=s3, q=f"c_tx[5]-{s3}",
+                                             pp=f"(c_tx[5]+2*{s3})/3", n=n, **common)
+    ratio, pmean = {}, {}
     for k, text in scenes.items():
-        wd = tmp_path / k
+        wd = tmp_path / k.replace(" ", "_")
         wd.mkdir()
         shutil.copy(cons["dir"] / "cons.restart", wd / "cons.restart")
         run_lmp(text, wd, 2, timeout=900)
         a = np.loadtxt(wd / "path.txt")
-        late = a[:, 0] >= 0.08
+        late = a[:, 0] >= LATE_RATIO
         ratio[k] = float(np.mean(a[late, 1] / a[late, 2]))
-    print("RATIO", ratio)
-    assert ratio["undrained"] == pytest.approx(ratio["drained"], rel=0.15), ratio
+        pmean[k] = float(np.mean(a[late, 2]))
+    print("RATIO", ratio, "P_EFF", pmean)
+    assert ratio["undrained"] == pytest.approx(ratio["drained 250e3"], rel=0.05), ratio
+    assert 0.5 < pmean["undrained"] / pmean["drained 250e3"] < 2.0, pmean
+    assert ratio["drained 50e3"] > ratio["drained 250e3"], ratio
 
 
 def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
