@@ -117,27 +117,33 @@ def test_normalized_porosity_same_on_ranks(tmp_path, nprocs):
     np.testing.assert_allclose(a["d_demsph_eps"], b["d_demsph_eps"], rtol=0, atol=1e-12)
 
 
+def continue_walled(tmp_path, monkeypatch, steps=50):
+    """The walled scene continued from tmp_path/mid.restart (written by walled(..., "run 50
+    write_restart mid.restart run 50")) for STEPS steps; its final dump."""
+    monkeypatch.chdir(tmp_path)
+    L = new_lammps()
+    try:
+        L.commands_string(f"""
+read_restart mid.restart
+neighbor 0.3e-3 bin
+group mob type 1 2
+fix nve mob nve
+timestep 1e-5
+run {steps}
+write_dump all custom cont.dump id type x y z vx vy vz fx fy fz d_demsph_pf d_demsph_eps modify sort id format float %.17g
+""")
+    finally:
+        L.close()
+    return read_dump(tmp_path / "cont.dump")
+
+
 def test_restart_keeps_porosity_normalized(tmp_path, monkeypatch):
     """write_restart / read_restart in the middle of a run with *porosity normalized*: the
     continued run equals the uninterrupted one to 1e-12 (with the default plain restored
     instead the forces differ at the first step: checked below)."""
     _, ref = walled(tmp_path, "porosity normalized", "run 50\nwrite_restart mid.restart\nrun 50")
     _, plain = walled(tmp_path / "plain", "porosity plain", "run 100")
-    monkeypatch.chdir(tmp_path)
-    L = new_lammps()
-    try:
-        L.commands_string("""
-read_restart mid.restart
-neighbor 0.3e-3 bin
-group mob type 1 2
-fix nve mob nve
-timestep 1e-5
-run 50
-write_dump all custom cont.dump id type x y z vx vy vz fx fy fz d_demsph_pf d_demsph_eps modify sort id format float %.17g
-""")
-    finally:
-        L.close()
-    out = read_dump(tmp_path / "cont.dump")
+    out = continue_walled(tmp_path, monkeypatch)
     for k in ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"):
         np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-12 * max(np.abs(ref[k]).max(), 1e-30))
     assert np.abs(plain["fz"] - ref["fz"]).max() > 1e-3 * np.abs(ref["fz"]).max()

@@ -156,6 +156,7 @@ create_box 2 box
 create_atoms 1 single 0.005 0.005 0.005
 """
 
+WS = "pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 wall extrapolate "    # wallsolid cases
 BAD = {
     "h <= 0": ("pair_style sph/porous h 0 rho0 1000 c0 10 mu 1e-3\n", "h 0: must be > 0"),
     "c0 <= 0": ("pair_style sph/porous h 1e-3 rho0 1000 c0 -1 mu 1e-3\n", "c0 -1: must be > 0"),
@@ -163,6 +164,14 @@ BAD = {
     "mu negative": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu -1\n", "mu -1"),
     "porosity bad value": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 porosity shepard\n",
                            "porosity shepard: must be normalized or plain"),
+    "wallsolid 1": (WS + "wallsolid 1\n", "wallsolid 1: must be in [0,1)"),
+    "wallsolid negative": (WS + "wallsolid -0.1\n", "wallsolid -0.1: must be in [0,1)"),
+    "wallsolid with wall summation": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 wallsolid 0.6\n",
+                                      "wallsolid 0.6 requires wall extrapolate"),
+    "wallsolid with porosity normalized": (WS + "porosity normalized wallsolid 0.6\n",
+                                           "wallsolid 0.6 cannot be combined with porosity normalized"),
+    "wallsolid no value": (WS + "wallsolid\n", "keyword wallsolid needs a value"),
+    "wallsolid not a number": (WS + "wallsolid lots\n", "lots"),
     "unknown keyword": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 gamma 7\n",
                         "Unknown pair_style sph/porous keyword gamma"),
     "bad role": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\npair_coeff * * fluid water\n",

@@ -90,13 +90,19 @@ def test_random_bed_in_a_cylinder_curved_wall():
     -0.0037), gradients 1.0021 / 1.0014, KE 1.2e-12 -> 4.3e-13 J.  With the former rule
     (pback rho0 c0^2/100, alpha 0): slabs 0.84-1.07, total 0.974, wall shell 0.959 (radial
     -0.075), KE 7e-10 -> 1.1e-7 J under the damping."""
-    r = sph_rest.bed(seed=1, eps=0.45, n1=600, n2=400, free=False, R=8e-3)
+    check_bed_in_a_cylinder(sph_rest.bed(seed=1, eps=0.45, n1=600, n2=400, free=False, R=8e-3))
+
+
+def check_bed_in_a_cylinder(r, radial=0.01):
+    """The bounds of the cylinder test (also tests/test_sph_wallsolid.py): slabs within 5 %,
+    total and wall shell within 1 % of Archimedes, the wall shell's radial force below
+    RADIAL of it, gradients within 1 %, kinetic energy not growing."""
     print({k: v for k, v in r.items() if k not in ("ke", "vmax", "vrms_layers")}, r["ke"])
     slabs = np.array(r["slabs"])
     assert np.abs(slabs - 1).max() < 0.05, slabs
     assert r["total"] == pytest.approx(1.0, abs=0.01)
     assert r["wall_shell"] == pytest.approx(1.0, abs=0.01)
-    assert abs(r["wall_shell_radial"]) < 0.01
+    assert abs(r["wall_shell_radial"]) < radial
     assert r["slope_bed"] == pytest.approx(1.0, abs=0.01)
     assert r["slope_fluid"] == pytest.approx(1.0, abs=0.01)
     assert r["ke"][-1] < r["ke"][0]

@@ -12,8 +12,8 @@ masses rho0 dx^3, so m_b / rho0 is the lattice volume dx^3)."""
 import numpy as np
 import pytest
 
-from conftest import assert_same_run, new_lammps, read_dump, run_lmp
-from test_sph_porosity_normalized import TRUE_EPS, WALLED, D, layers, walled
+from conftest import assert_same_run, read_dump, run_lmp
+from test_sph_porosity_normalized import TRUE_EPS, WALLED, D, continue_walled, layers, walled
 
 PHI = f"{1 - TRUE_EPS:.10f}"
 
@@ -79,21 +79,7 @@ def test_restart_keeps_wallsolid(tmp_path, monkeypatch):
     """write_restart / read_restart in the middle of a run: the wallsolid value is part of the
     pair's restart settings, so the continued run equals the uninterrupted one to 1e-12."""
     _, ref = walled(tmp_path, f"wallsolid {PHI}", "run 50\nwrite_restart mid.restart\nrun 50")
-    monkeypatch.chdir(tmp_path)
-    L = new_lammps()
-    try:
-        L.commands_string("""
-read_restart mid.restart
-neighbor 0.3e-3 bin
-group mob type 1 2
-fix nve mob nve
-timestep 1e-5
-run 50
-write_dump all custom cont.dump id type x y z vx vy vz fx fy fz d_demsph_pf d_demsph_eps modify sort id format float %.17g
-""")
-    finally:
-        L.close()
-    out = read_dump(tmp_path / "cont.dump")
+    out = continue_walled(tmp_path, monkeypatch)
     for k in ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "d_demsph_eps"):
         np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-12 * max(np.abs(ref[k]).max(), 1e-30))
 
@@ -122,40 +108,9 @@ def test_random_bed_in_a_cylinder_at_rest_with_wallsolid():
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
     import sph_rest
-    r = sph_rest.bed(seed=1, eps=0.45, n1=600, n2=400, free=False, R=8e-3, extra="wallsolid 0.607")
-    print({k: v for k, v in r.items() if k not in ("ke", "vmax", "vrms_layers")}, r["ke"])
-    slabs = np.array(r["slabs"])
-    assert np.abs(slabs - 1).max() < 0.05, slabs
-    assert r["total"] == pytest.approx(1.0, abs=0.01)
-    assert r["wall_shell"] == pytest.approx(1.0, abs=0.01)
-    assert abs(r["wall_shell_radial"]) < 0.025
-    assert r["slope_bed"] == pytest.approx(1.0, abs=0.01)
-    assert r["slope_fluid"] == pytest.approx(1.0, abs=0.01)
-    assert r["ke"][-1] < r["ke"][0]
+    from test_sph_rest import check_bed_in_a_cylinder
+    check_bed_in_a_cylinder(sph_rest.bed(seed=1, eps=0.45, n1=600, n2=400, free=False, R=8e-3,
+                                         extra="wallsolid 0.607"), radial=0.025)
 
 
-BASE = "units si\natom_style sphere\nregion b block 0 1 0 1 0 1\ncreate_box 2 b\n"
-PS = "pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 wall extrapolate "
-BAD = {
-    "one": (PS + "wallsolid 1\n", "wallsolid 1: must be in [0,1)"),
-    "negative": (PS + "wallsolid -0.1\n", "wallsolid -0.1: must be in [0,1)"),
-    "summation": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 wallsolid 0.6\n",
-                  "wallsolid 0.6 requires wall extrapolate"),
-    "normalized": (PS + "porosity normalized wallsolid 0.6\n",
-                   "wallsolid 0.6 cannot be combined with porosity normalized"),
-    "no value": (PS + "wallsolid\n", "keyword wallsolid needs a value"),
-    "not a number": (PS + "wallsolid lots\n", "lots"),
-}
-
-
-@pytest.mark.parametrize("name", list(BAD))
-def test_wallsolid_bad_input(name):
-    """Each bad value stops at the pair_style command with a message naming it."""
-    text, expected = BAD[name]
-    L = new_lammps()
-    try:
-        with pytest.raises(Exception) as err:
-            L.commands_string(BASE + text)
-        assert expected in str(err.value), f"{name}: got {err.value}"
-    finally:
-        L.close()
+# the bad values of wallsolid are in test_sph_porous.py's BAD
