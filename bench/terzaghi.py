@@ -60,6 +60,7 @@ MU = 0.32
 DT = 5e-5
 TV_MIN = 0.05   # errors are taken from T_v = 0.05 on
 DAMP = 0.2      # Cundall local damping of the grains (quasi-static loading)
+NRUN = 2400     # steps of the consolidation run (T_v ~ 1.9 for the 9 layers below the plane)
 NRAMP = 200     # the load rises linearly over 200 steps (0.01 s, about one period of the column)
 F0 = SIG0 * 0.0   # placeholder, set in geometry()
 
@@ -170,6 +171,7 @@ set type 4 diameter {D}
 set type 4 density {rhos}
 """
 IMAGE = False   # True: see bench/RESULTS_terzaghi.md, notes
+PBACK = None     # pair sph/porous pback and fix sph/open's pressure of the column (--pback; None: B = rho0 c0^2/7)
 WALLSOLID = 0.0  # pair sph/porous wallsolid of the consolidation column (--wallsolid; auto: 1 - n)
 
 SPH = r"""
@@ -340,9 +342,9 @@ def consolidation(nc, nrun=None, nprocs=1, every=50, nsettle=600, mid="", tail="
     zp = H
     zf = g["ztop"] + h               # fluid up to h above the grains
     T = zf - zp + 2 * h              # buffer: all the fluid above the plane
-    pback = RHO0 * C0**2 / 7
+    pback = RHO0 * C0**2 / 7 if PBACK is None else PBACK
     if nrun is None:
-        nrun = 2400
+        nrun = NRUN
     inp = HEAD.format(zb="f", L=L, zlo=-2 * h - 0.2 * dx, zhi=zp + T + 4 * h).replace(
         "create_box 3 box", "create_box 4 box")
     inp += GRAINS.format(a=g["a"], z0=g["z0"], L=L, nl=NL, D=D, rhos=RHO_S, zmon=g["zmon"])
@@ -431,14 +433,67 @@ def compare(res, K, m_v):
     return dict(cv=cv, u0=u0, err_u=eu, err_S=eS, table=a, Tv_end=a[-1, 0])
 
 
+def profile_errors(res, K, m_v):
+    """The excess pore pressure in the sixths of the column below the drained plane (fix
+    ave/chunk of the run, prof.txt) against the series' mean over each sixth (the ramp's
+    response, as in compare()): the largest |measured - series| / u0 of each sixth from
+    T_v = TV_MIN on (base first), and the measured and series values of the last output."""
+    g = res["g"]
+    H, n = g["H"], g["n"]
+    S_st = m_v + n / (RHO0 * C0**2)
+    cv = K / S_st
+    u0 = DSIG * m_v / S_st
+    tr = res.get("nramp", NRAMP) * DT
+    dz = H / 6
+    lines = res["prof"].splitlines()
+    blocks, i = [], 0
+    while i < len(lines):
+        if lines[i].startswith("#"):
+            i += 1
+            continue
+        step, nch = int(lines[i].split()[0]), int(lines[i].split()[1])
+        blocks.append((step, [float(lines[i + 1 + k].split()[-1]) for k in range(nch)]))
+        i += 1 + nch
+
+    def sixth(k, t):
+        ns = 40
+        w = min(t, tr)
+        ss = (np.arange(ns) + 0.5) * w / ns
+        z1, z2 = k * dz, (k + 1) * dz
+        return np.mean([(series_uint(z2, t - x, H, cv, u0) - series_uint(z1, t - x, H, cv, u0)) / dz
+                        for x in ss]) * w / tr
+
+    err = np.zeros(6)
+    last = None
+    for step, vals in blocks:
+        t = step * DT
+        if cv * t / H**2 < TV_MIN or len(vals) != 6:
+            continue
+        th = [sixth(k, t) for k in range(6)]
+        err = np.maximum(err, np.abs(np.array(vals) - th) / u0)
+        last = (cv * t / H**2, vals, th)
+    return dict(err=err, last=last, u0=u0)
+
+
 def main():
+    global WALLSOLID, NL, NRUN, PBACK, NRAMP
     ap = argparse.ArgumentParser()
     ap.add_argument("--nc", type=int, nargs="+", default=[4, 6, 8])
     ap.add_argument("--nprocs", type=int, default=1)
     ap.add_argument("--wallsolid", default="0",
                     help="pair sph/porous wallsolid of the column (a number, or auto: 1 - n)")
+    ap.add_argument("--below", type=int, default=NL - NP,
+                    help="grain layers below the drained plane (default 9); the run's steps and "
+                         "the load ramp scale with H^2 (the same T_v schedule), h stays 6 mm")
+    ap.add_argument("--pback", type=float, default=None,
+                    help="pair sph/porous pback and the drained plane's pressure (Pa; default B = "
+                         "rho0 c0^2/7, pair sph/porous's pback auto)")
     args = ap.parse_args()
-    global WALLSOLID
+    PBACK = args.pback
+    H9 = geometry()["H"]
+    NL = args.below + NP
+    NRUN = int(round(2400 * (geometry()["H"] / H9)**2))
+    NRAMP = int(round(200 * (geometry()["H"] / H9)**2))
     WALLSOLID = 1.0 - geometry()["n"] if args.wallsolid == "auto" else float(args.wallsolid)
     oed = oedometer()
     print("oedometer", oed, flush=True)
@@ -446,8 +501,17 @@ def main():
     for nc in args.nc:
         dk = darcy(nc, nprocs=args.nprocs)
         print("darcy", nc, dk, flush=True)
-        res = consolidation(nc, nprocs=args.nprocs)
+        try:
+            res = consolidation(nc, nprocs=args.nprocs, nramp=NRAMP)
+        except RuntimeError as e:
+            # a run that fails (e.g. the fluid blows up) is reported, not hidden
+            tail = [l for l in str(e).splitlines() if l.strip()][-6:]
+            print("cons", nc, "FAILED:", *tail, sep="\n", flush=True)
+            lines.append((nc, None, dk, tail, None, None))
+            write_results(oed, lines)
+            continue
         c = compare(res, dk["K"], oed["m_v"])
+        c["prof"] = profile_errors(res, dk["K"], oed["m_v"])
         mf = [r["c_mf"] + r["f_open[1]"] for r in res["rows"] if "f_open[1]" in r]
         dm = max(abs(m - mf[0]) for m in mf) / mf[0]
         print("cons", nc, res["wall_s"], {k: v for k, v in c.items() if k != "table"}, dm, flush=True)
@@ -475,6 +539,8 @@ def write_results(oed, lines):
            "| steps | err u | err S | err u (T_v>0.5) | err S (T_v>0.5) | mass balance (rel) | Darcy wall (s) | consolidation wall (s) |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for nc, dx, dk, res, c, dm in lines:
+        if c is None:
+            continue
         a = c["table"]
         late = a[a[:, 0] >= 0.5]
         eul = np.max(np.abs(late[:, 1] - late[:, 2])) / c["u0"]
@@ -485,6 +551,26 @@ def write_results(oed, lines):
                    f"{c['err_S']:.4f} | {eul:.4f} | {eSl:.4f} | {dm:.1e} | {dk['wall_s']:.0f} | {res['wall_s']:.0f} |")
     out.append("")
     for nc, dx, dk, res, c, dm in lines:
+        if c is None:
+            out.append(f"nc = {nc}: the consolidation run FAILED; the end of its log:")
+            out.append("")
+            out += ["    " + l for l in res]
+            out.append("")
+    out += ["The excess pore pressure over the sixths of the column below the drained plane (fix "
+            "ave/chunk, base first) against the series' mean over each sixth: the largest "
+            "|measured - series| / u0 from T_v = 0.05 on, and the last output (Pa, measured / series).",
+            "", "| nc | err per sixth (base first) | last T_v | last output, measured / series |", "|---|---|---|---|"]
+    for nc, dx, dk, res, c, dm in lines:
+        if c is None or "prof" not in c or c["prof"]["last"] is None:
+            continue
+        pr = c["prof"]
+        Tv, vals, th = pr["last"]
+        out.append(f"| {nc} | {' / '.join(f'{e:.3f}' for e in pr['err'])} | {Tv:.3f} | "
+                   f"{' / '.join(f'{m:.0f} ({t:.0f})' for m, t in zip(vals, th))} |")
+    out.append("")
+    for nc, dx, dk, res, c, dm in lines:
+        if c is None:
+            continue
         out.append(f"nc = {nc}: T_v, u_base measured, series (Pa), settlement measured, series (m)")
         out.append("")
         out.append("| T_v | u meas | u series | S meas | S series |")
@@ -495,6 +581,12 @@ def write_results(oed, lines):
     # the hand-written notes (from the first "## Notes" heading on) are kept; a run with
     # --wallsolid writes its own file, so that the default's tables stay
     name = "RESULTS_terzaghi.md" if WALLSOLID == 0 else "RESULTS_terzaghi_wallsolid.md"
+    if NL - NP != 9:
+        name = name.replace(".md", f"_below{NL - NP}.md")
+    if PBACK is not None:
+        name = name.replace(".md", f"_pback{PBACK:g}.md")
+        out.insert(2, f"pair sph/porous pback {PBACK:g} Pa (the drained plane's pressure too).")
+        out.insert(3, "")
     if WALLSOLID != 0:
         out.insert(2, f"pair sph/porous wallsolid {WALLSOLID:.6f} in the consolidation column.")
         out.insert(3, "")

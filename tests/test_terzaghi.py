@@ -34,7 +34,16 @@ def test_terzaghi_consolidation_against_the_series():
     drag on the platen grains above the drained plane (fix sph/drag open keep, the
     behaviour before 22 Dec 2026) the early errors were 38 % and 11 %, which this test
     would fail.  The fluid mass inside + the mass expelled stays the initial mass to
-    round-off."""
+    round-off.
+
+    The base window averages out a pressure pattern along the column: over the sixths of
+    the column below the drained plane (terzaghi.profile_errors) the largest error is 0.13
+    to 0.28 of u0 (base first: 0.179 / 0.248 / 0.195 / 0.284 / 0.170 / 0.129), and the last
+    output (T_v 1.81) reads 316 / -368 / -230 / -388 / 43 / -203 Pa against the series'
+    28 to 4 Pa: a static pattern whose mean (-140 Pa) is 9 % of u0 below the back pressure
+    (doc/terzaghi.rst, "The pressure along the column").  Asserted: every sixth within 0.35
+    of u0 and the column's last mean within 0.15 u0 of the series' (both fail if the
+    pattern grows)."""
     oed = terzaghi.oedometer()
     assert oed["S"] == pytest.approx(oed["S_lattice"], rel=1e-4)
     dk = terzaghi.darcy(6)
@@ -54,6 +63,11 @@ def test_terzaghi_consolidation_against_the_series():
     assert c["err_S"] < 0.08
     m = np.array([r["c_mf"] + r["f_open[1]"] for r in res["rows"] if "f_open[1]" in r])
     assert np.max(np.abs(m - m[0])) < 1e-12 * m[0]
+    pr = terzaghi.profile_errors(res, dk["K"], oed["m_v"])
+    print("sixths", pr["err"], pr["last"])
+    assert pr["last"] is not None and pr["last"][0] > 1.5
+    assert np.all(pr["err"] < 0.35)
+    assert abs(np.mean(pr["last"][1]) - np.mean(pr["last"][2])) < 0.15 * pr["u0"]
 
 
 def test_the_fluid_stores_n_over_Kf_in_the_bed():
