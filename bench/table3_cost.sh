@@ -11,16 +11,8 @@
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")/.." && pwd)
 W=${1:-/tmp/table3_cost}; R=${2:-2}; N=${3:-20000}; shift 3 || shift $#
-EX=$HERE/examples/triaxial_undrained
-mkdir -p "$W" && cd "$W"
-cp "$EX"/in.triaxial_undrained_saturated "$EX"/sph_fill.py "$HERE"/bench/in.dry_undrained_restart .
-T3="-var nrow 72 -var ncol 89 -var first 2107 -var H0 0.12754584 -var restart table3_cons.restart"
-run() { mpirun -np 2 -x LAMMPS_PLUGIN_PATH -x LAMMPS_POTENTIALS -x PYTHONPATH lmp "$@" > /dev/null; }
-[ -f data.table3 ] || python -m demsph.specimen --n 2106 --radius 25e-3 --out data.table3 > /dev/null
-# shellcheck disable=SC2086
-[ -f table3_cons.restart ] || run -in in.triaxial_undrained_saturated -var data data.table3 $T3 -var stop12 yes -log log.prep
-loop() { awk '/^Loop time/ {t=$4} END {printf "%.2f", t}' "$1"; }
-parts() { awk '/^Loop time/ {n++} n && /^(Pair|Neigh|Comm|Modify|Other) +\|/ {p[$1]=($1=="Other") ? $4 : $5} END {printf "Pair %.2f Neigh %.2f Comm %.2f Modify %.2f Other %.2f", p["Pair"], p["Neigh"], p["Comm"], p["Modify"], p["Other"]}' "$1"; }
+# shellcheck source=bench/table3_common.sh
+source "$HERE/bench/table3_common.sh"
 for r in $(seq "$R"); do
   # shellcheck disable=SC2086
   run -in in.dry_undrained_restart $T3 -var nshear "$N" -var out dry.txt -log log.dry

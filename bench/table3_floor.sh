@@ -17,14 +17,8 @@
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")/.." && pwd)
 W=${1:-/tmp/table3_cost}; R=${2:-2}; N=${3:-20000}
-EX=$HERE/examples/triaxial_undrained
-mkdir -p "$W" && cd "$W"
-cp "$EX"/in.triaxial_undrained_saturated "$EX"/sph_fill.py "$HERE"/bench/in.dry_undrained_restart .
-T3="-var nrow 72 -var ncol 89 -var first 2107 -var H0 0.12754584 -var restart table3_cons.restart"
-run() { mpirun -np 2 -x LAMMPS_PLUGIN_PATH -x LAMMPS_POTENTIALS -x PYTHONPATH lmp "$@" > /dev/null; }
-[ -f data.table3 ] || python -m demsph.specimen --n 2106 --radius 25e-3 --out data.table3 > /dev/null
-# shellcheck disable=SC2086
-[ -f table3_cons.restart ] || run -in in.triaxial_undrained_saturated -var data data.table3 $T3 -var stop12 yes -log log.prep
+# shellcheck source=bench/table3_common.sh
+source "$HERE/bench/table3_common.sh"
 # the floor input: every replaced line must be found (an edit of the example fails here loudly)
 python3 - <<'EOF'
 s = open("in.triaxial_undrained_saturated").read()
@@ -51,8 +45,6 @@ for a, b in rep:
     s = s.replace(a, b)
 open("in.floor", "w").write(s)
 EOF
-loop() { awk '/^Loop time/ {t=$4} END {printf "%.2f", t}' "$1"; }
-parts() { awk '/^Loop time/ {n++} n && /^(Pair|Neigh|Comm|Modify) +\|/ {p[$1]=$5} END {printf "Pair %.2f Neigh %.2f Comm %.2f Modify %.2f", p["Pair"], p["Neigh"], p["Comm"], p["Modify"]}' "$1"; }
 SAT="$T3 -var skip12 yes -var dx 5.36e-3 -var layers 3 -var nsat 3000 -var Rbox 0.05 -var nload $N"
 for r in $(seq "$R"); do
   # shellcheck disable=SC2086
