@@ -176,13 +176,19 @@ def test_normalized_porosity_newton_off_gives_the_newton_on_forces(tmp_path):
     """With newton_pair off each rank adds the reactions of its ghost grains itself (pass 2b,
     with the ghosts' 1/A_k): the walled scene, 10 steps, newton off on 1, 2, 3 ranks against
     newton on, 1 rank: the same forces to round-off."""
-    _, ref = walled(tmp_path / "ref", "porosity normalized", "run 10")
-    for np_, newton in ((1, "off"), (2, "off"), (3, "off")):
-        src = "newton " + newton + "\n" + WALLED.format(D=D, por="porosity normalized", more="run 10")
-        wd = tmp_path / f"n{np_}{newton}"
+    check_newton_off(tmp_path, "porosity normalized")
+
+
+def check_newton_off(tmp_path, por, ranks=(1, 2, 3)):
+    """The walled scene with the pair keywords POR, 10 steps, newton off on each rank count
+    against newton on, 1 rank: the same forces to round-off (1e-9 of the largest)."""
+    _, ref = walled(tmp_path / "ref", por, "run 10")
+    for np_ in ranks:
+        src = "newton off\n" + WALLED.format(D=D, por=por, more="run 10")
+        wd = tmp_path / f"n{np_}off"
         wd.mkdir()
         run_lmp(src, wd, np_)
         out = read_dump(wd / "final.dump")
         for k in ("fx", "fy", "fz"):
             np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-9 * np.abs(ref[k]).max(),
-                                       err_msg=f"{k}, {np_} ranks, newton {newton}")
+                                       err_msg=f"{k}, {np_} ranks, newton off, {por}")

@@ -12,8 +12,8 @@ masses rho0 dx^3, so m_b / rho0 is the lattice volume dx^3)."""
 import numpy as np
 import pytest
 
-from conftest import assert_same_run, read_dump, run_lmp
-from test_sph_porosity_normalized import TRUE_EPS, WALLED, D, continue_walled, layers, walled
+from conftest import assert_same_run
+from test_sph_porosity_normalized import TRUE_EPS, check_newton_off, continue_walled, layers, walled
 
 PHI = f"{1 - TRUE_EPS:.10f}"
 
@@ -62,17 +62,8 @@ def test_wallsolid_same_on_ranks(tmp_path, nprocs):
 
 def test_wallsolid_newton_off_gives_the_newton_on_forces(tmp_path):
     """newton off (each rank applies a fluid-boundary pair's forces to its own atoms only):
-    1 and 2 ranks give the newton on forces to round-off."""
-    _, ref = walled(tmp_path / "ref", f"wallsolid {PHI}", "run 10")
-    for np_ in (1, 2):
-        src = "newton off\n" + WALLED.format(D=D, por=f"wallsolid {PHI}", more="run 10")
-        wd = tmp_path / f"n{np_}"
-        wd.mkdir()
-        run_lmp(src, wd, np_)
-        out = read_dump(wd / "final.dump")
-        for k in ("fx", "fy", "fz"):
-            np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-9 * np.abs(ref[k]).max(),
-                                       err_msg=f"{k}, {np_} ranks, newton off")
+    1, 2 and 3 ranks give the newton on forces to round-off."""
+    check_newton_off(tmp_path, f"wallsolid {PHI}")
 
 
 def test_restart_keeps_wallsolid(tmp_path, monkeypatch):

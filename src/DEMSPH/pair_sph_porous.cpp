@@ -520,6 +520,25 @@ void PairSPHPorous::compute(int eflag, int vflag)
   if (part_stale) partition_rows();
   grow_grain();
 
+  // kernel sums of SPH particle i over its fluid and boundary neighbours (from its first
+  // non-grain neighbour on): sig += sum W_ij (with_fluid: fluid and boundary j; else none),
+  // msb += sum_boundary m_j W_ij (with_fluid false: only the boundary neighbours are visited)
+  auto sph_sums = [&](int i, bool with_fluid, double &sig, double &msb) {
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = nsolid[i]; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int rj = role[type[j]];
+      if (rj != BOUNDARY && !(with_fluid && rj == FLUID)) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cutsq_k) continue;
+      const double w = kernel.w(sqrt(rsq));
+      if (with_fluid) sig += w;
+      if (rj == BOUNDARY) msb += rmass[j] * w;
+    }
+  };
+
   // pass 0 (porosity normalized): the part of each grain's kernel inside the fluid,
   //   A_k = sum_f V_f W_kf,  V_f = 1 / sigma_f (the fluid particles' volumes),
   // so that the grain's volume V_k is spread over the fluid particles in its reach with the
@@ -535,18 +554,8 @@ void PairSPHPorous::compute(int eflag, int vflag)
     for (int ii = 0; ii < inum; ii++) {
       const int i = ilist[ii];
       if (role[type[i]] != FLUID) continue;
-      double sig = w0;
-      int *jlist = firstneigh[i];
-      const int jnum = numneigh[i];
-      for (int jj = nsolid[i]; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const int rj = role[type[j]];
-        if (rj != FLUID && rj != BOUNDARY) continue;
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cutsq_k) continue;
-        sig += kernel.w(sqrt(rsq));
-      }
+      double sig = w0, unused = 0.0;
+      sph_sums(i, true, sig, unused);
       ainv[i] = 1.0 / sig;    // the fluid particle's volume, for the grains' A_k
       vbuf[i] = sig;          // kept for pass 1 (its number density; vbuf is reset after it)
     }
@@ -603,7 +612,6 @@ void PairSPHPorous::compute(int eflag, int vflag)
     const int have_sigma = eps_normalized && ri == FLUID;
     double rsum = have_sigma ? vbuf[i] : w0, solid = 0.0;
     int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
     // with wall extrapolate, pass 1b sets the density and pressure of a boundary particle:
     // only its porosity (the grains in reach) is summed here
     const int sum_sph = !(ri == BOUNDARY && wall_extrapolate) && !have_sigma;
@@ -621,28 +629,10 @@ void PairSPHPorous::compute(int eflag, int vflag)
     // fraction PHI (the packing continued into the wall), sum_b PHI (m_b / rho0) W_ib; a
     // boundary particle counts its own volume too
     double wsol = (wallsolid > 0.0 && ri == BOUNDARY) ? rmass[i] * w0 : 0.0;
-    if (sum_sph) {
-      for (int jj = ns; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const int rj = role[type[j]];
-        if (rj != FLUID && rj != BOUNDARY) continue;
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cutsq_k) continue;
-        const double w = kernel.w(sqrt(rsq));
-        rsum += w;
-        if (rj == BOUNDARY) wsol += rmass[j] * w;
-      }
-    } else if (wallsolid > 0.0) {
-      for (int jj = ns; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        if (role[type[j]] != BOUNDARY) continue;
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cutsq_k) continue;
-        wsol += rmass[j] * kernel.w(sqrt(rsq));
-      }
-    }
+    if (sum_sph)
+      sph_sums(i, true, rsum, wsol);
+    else if (wallsolid > 0.0)
+      sph_sums(i, false, rsum, wsol);    // rsum untouched: only the boundary neighbours
     if (wallsolid > 0.0) solid += wallsolid * wsol / rho0;
     double e = 1.0 - solid;
     if (e < epsmin) {
