@@ -12,8 +12,8 @@ masses rho0 dx^3, so m_b / rho0 is the lattice volume dx^3)."""
 import numpy as np
 import pytest
 
-from conftest import assert_same_run
-from test_sph_porosity_normalized import TRUE_EPS, check_newton_off, continue_walled, layers, walled
+from conftest import assert_same_run, new_lammps
+from test_sph_porosity_normalized import TRUE_EPS, WALLED, D, check_newton_off, continue_walled, layers, walled
 
 PHI = f"{1 - TRUE_EPS:.10f}"
 
@@ -105,3 +105,25 @@ def test_random_bed_in_a_cylinder_at_rest_with_wallsolid():
 
 
 # the bad values of wallsolid are in test_sph_porous.py's BAD
+
+
+def test_wallsolid_with_a_massless_boundary_particle_is_an_error(tmp_path, monkeypatch):
+    """The wall's solid is PHI m_b / rho0: a boundary particle without mass would silently
+    carry none.  LAMMPS's set and read_data refuse a zero mass, so the mass is zeroed through
+    the Python API; the next run stops with an error that names the atom.  A run 0 does not
+    (set_sph evaluates the fields before it gives the boundary particles their masses)."""
+    monkeypatch.chdir(tmp_path)
+    L = new_lammps()
+    try:
+        L.commands_string(WALLED.format(D=D, por=f"wallsolid {PHI}", more="").split("write_dump")[0])
+        nlocal = L.extract_global("nlocal")
+        rmass = L.numpy.extract_atom("rmass")
+        typ = L.numpy.extract_atom("type")
+        tag = L.numpy.extract_atom("id")
+        k = [i for i in range(nlocal) if typ[i] == 3][0]
+        rmass[k] = 0.0
+        L.command("run 0 post no")
+        with pytest.raises(Exception, match=f"boundary atom {tag[k]} has mass 0"):
+            L.command("run 1")
+    finally:
+        L.close()

@@ -628,6 +628,12 @@ void PairSPHPorous::compute(int eflag, int vflag)
     // wallsolid PHI: the boundary particles' volumes m_b / rho0 count as solid with the
     // fraction PHI (the packing continued into the wall), sum_b PHI (m_b / rho0) W_ib; a
     // boundary particle counts its own volume too
+    // a massless boundary particle would carry no wall solid (and no volume): only set_sph's
+    // evaluations (run 0, before it sets the boundary masses) may see one
+    if (wallsolid > 0.0 && ri == BOUNDARY && !(rmass[i] > 0.0) && !update->setupflag)
+      error->one(FLERR, "Pair sph/porous wallsolid {}: boundary atom {} has mass {}: the wall's "
+                 "solid is wallsolid x mass / rho0 (give the boundary particles their lattice mass, "
+                 "e.g. set_sph ... boundary VOL)", wallsolid, atom->tag[i], rmass[i]);
     double wsol = (wallsolid > 0.0 && ri == BOUNDARY) ? rmass[i] * w0 : 0.0;
     if (sum_sph)
       sph_sums(i, true, rsum, wsol);
