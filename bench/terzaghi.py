@@ -173,9 +173,11 @@ set type 4 density {rhos}
 IMAGE = False   # True: see bench/RESULTS_terzaghi.md, notes
 PBACK = None     # pair sph/porous pback and fix sph/open's pressure of the column (--pback; None: B = rho0 c0^2/7)
 WALLSOLID = 0.0  # pair sph/porous wallsolid of the consolidation column (--wallsolid; auto: 1 - n)
+WALL = "extrapolate"  # pair sph/porous wall of the consolidation column (--wall; image: the wall
+                      # an image of the fluid's number density and porosity)
 
 SPH = r"""
-pair_style hybrid/overlay granular/clump property none sph/porous h {h} rho0 {rho0} c0 {c0} mu {mu} wall extrapolate gravity 0 0 0 pback {pback} property none wallsolid {ws}
+pair_style hybrid/overlay granular/clump property none sph/porous h {h} rho0 {rho0} c0 {c0} mu {mu} wall {wall} gravity 0 0 0 pback {pback} property none wallsolid {ws}
 pair_coeff 3 3 granular/clump kn {kn} kt {kn} mu 0.5
 pair_coeff * * sph/porous {roles}
 neighbor $(0.15*{dx}) bin
@@ -198,7 +200,7 @@ group fluid type 1
 set group fluid diameter 1e-4
 set group fluid mass $({RHO0}*{dx}^3)
 """ + SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=RHO0 * C0**2 / 7, kn=KN, dx=dx,
-                 roles="fluid boundary solid", ws=0) + f"""
+                 roles="fluid boundary solid", ws=0, wall="extrapolate") + f"""
 set_sph fluid saturate density {RHO0}
 """
     return inp, L
@@ -352,7 +354,7 @@ def consolidation(nc, nrun=None, nprocs=1, every=50, nsettle=600, mid="", tail="
                                                                g["F0"], n=nramp)
     kw = dict(zp=zp, dx=dx, L=L, T=T, zf=zf, rho0=RHO0, h=h, kn=KN, F=g["F0"], F1=F1,
               sph=SPH.format(h=h, rho0=RHO0, c0=C0, mu=MU, pback=pback, kn=KN, dx=dx,
-                             roles="fluid boundary solid solid", ws=WALLSOLID),
+                             roles="fluid boundary solid solid", ws=WALLSOLID, wall=WALL),
               pback=pback, zb=2 * g["a"], every=every, dt=DT, nsettle=nsettle, nrun=nrun,
               dz=H / 6, H=H, pevery=every * 5, mid=mid, tail=tail, damp=damp,
               image=IMAGE_GRAINS.format(zlo=-2 * h - 0.1 * dx, D=D, rhos=RHO_S, L=L) if image else "")

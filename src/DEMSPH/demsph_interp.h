@@ -48,6 +48,24 @@ namespace DEMSPH {
     return 1.0 / ((a > ASHARE_MIN) ? a : ASHARE_MIN);
   }
 
+  // wall image (pair sph/porous wall image): a boundary particle of reference volume vref =
+  // m_b / rho0 stands for the fluid continued into the wall, so in the fluid's number density
+  // it counts with the weight s_b = vref <sigma>_b, the fluid's number density next to it
+  // (a Shepard average) over its own lattice's 1 / vref: when the fluid next to a wall is
+  // compressed, its image is compressed with it (fixed boundary particles, weight 1, would
+  // leave half of a wall particle's kernel uncompressed).  Static factors (vref against the
+  // true lattice volume) are absorbed by set_sph saturate's masses.
+  inline double wall_image_weight(double vref, double sigma_fluid)
+  {
+    return vref * sigma_fluid;
+  }
+  // and its solid fraction is the grains' next to it, 1 - <eps>_b, so that the porosity of the
+  // fluid at the wall follows the packing's compaction
+  inline double wall_image_solid(double eps_fluid)
+  {
+    return 1.0 - eps_fluid;
+  }
+
   // background pressure of 'pback auto': the Tait stiffness B = rho0 c0^2 / 7, so that
   // p = B (rho / (eps rho0))^7 >= 0 for every density: SPH's tensile instability (Swegle et
   // al. 1995: negative pressure with the symmetric pressure force) cannot start, and the

@@ -55,6 +55,8 @@ using namespace LAMMPS_NS;
 
 static const char *FIELDS_FIX = "DEMSPH_SPH_FIELDS";
 static const char *HOLD_FIX = "DEMSPH_SPH_HOLD";
+// wall image: sweeps of the boundary particles' image fixed point per evaluation
+static constexpr int IMAGE_SWEEPS = 4;
 
 /* ---------------------------------------------------------------------- */
 
@@ -75,6 +77,8 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   amax = 0.0;
   gforce = nullptr;
   sbuf = nullptr;
+  imgbuf = nullptr;
+  nmax_img = 0;
   fbuf = nullptr;
   nmax_fbuf = 0;
   every = 1;
@@ -103,6 +107,7 @@ PairSPHPorous::~PairSPHPorous()
   delete[] pvector;
   memory->destroy(gforce);
   memory->destroy(sbuf);
+  memory->destroy(imgbuf);
   memory->destroy(vbuf);
   memory->destroy(fbuf);
   memory->destroy(nsolid);
@@ -141,6 +146,15 @@ void PairSPHPorous::grow_grain()
   memory->create(vbuf, nmax_grain, "pair:vbuf");
 }
 
+// wall image only (a scene without it allocates nothing)
+void PairSPHPorous::grow_image()
+{
+  if (atom->nmax <= nmax_img) return;
+  nmax_img = atom->nmax;
+  memory->destroy(imgbuf);
+  memory->create(imgbuf, nmax_img, 4, "pair:imgbuf");
+}
+
 /* ----------------------------------------------------------------------
    every setting of pair_style at its default (a re-issued pair_style starts from here)
 ------------------------------------------------------------------------- */
@@ -166,7 +180,7 @@ void PairSPHPorous::set_defaults()
 
 /* ----------------------------------------------------------------------
    pair_style sph/porous h H rho0 R c0 C mu MU [lambda L] [alpha A] [viscosity all|approaching]
-                         [wall summation|extrapolate] [gravity gx gy gz] [pback P]
+                         [wall summation|extrapolate|image] [gravity gx gy gz] [pback P]
                          [epsmin E] [porosity normalized|plain] [wallsolid PHI]
                          [property NAME|none]
                          [dtcheck error|warn|no] [every N]
@@ -207,7 +221,8 @@ void PairSPHPorous::settings(int narg, char **arg)
     } else if (strcmp(kw, "wall") == 0) {
       if (strcmp(val, "summation") == 0) wall_extrapolate = 0;
       else if (strcmp(val, "extrapolate") == 0) wall_extrapolate = 1;
-      else error->all(FLERR, "Illegal pair_style sph/porous wall {}: must be summation or extrapolate", val);
+      else if (strcmp(val, "image") == 0) wall_extrapolate = 2;
+      else error->all(FLERR, "Illegal pair_style sph/porous wall {}: must be summation, extrapolate or image", val);
     } else if (strcmp(kw, "gravity") == 0) {
       if (iarg + 4 > narg) error->all(FLERR, "pair_style sph/porous gravity needs gx gy gz");
       for (int d = 0; d < 3; d++) gvec[d] = utils::numeric(FLERR, arg[iarg + 1 + d], false, lmp);
@@ -250,6 +265,12 @@ void PairSPHPorous::settings(int narg, char **arg)
   if (wallsolid > 0.0 && !wall_extrapolate)
     error->all(FLERR, "pair_style sph/porous wallsolid {} requires wall extrapolate (with wall "
                "summation the boundary particles' Tait pressure would see the wall's solid)", wallsolid);
+  if (wall_extrapolate == 2 && wallsolid > 0.0)
+    error->all(FLERR, "pair_style sph/porous wallsolid {} cannot be combined with wall image (which "
+               "gives each boundary particle the solid fraction of the fluid next to it)", wallsolid);
+  if (wall_extrapolate == 2 && eps_normalized)
+    error->all(FLERR, "pair_style sph/porous wall image cannot be combined with porosity normalized "
+               "(which gives the walls no solid volume)");
   if (wallsolid > 0.0 && eps_normalized)
     error->all(FLERR, "pair_style sph/porous wallsolid {} cannot be combined with porosity "
                "normalized (which gives the walls no solid volume)", wallsolid);
@@ -601,6 +622,66 @@ void PairSPHPorous::compute(int eflag, int vflag)
       popen = atom->dvector[ip];
     }
   }
+  // the state of SPH particle i from its number density sum sigma_i and solid fraction:
+  // rhobar, eps (clamped), the Tait pressure (an open boundary's instead); tally: the counters
+  // and the internal energy (once per evaluation and particle)
+  auto finish = [&](int i, int ri, double rsum, double solid, bool tally) {
+    double e = 1.0 - solid;
+    if (e < epsmin) {
+      e = epsmin;
+      if (tally) nclamp += 1.0;
+    } else if (e > 1.0)
+      e = 1.0;
+    rsum *= rmass[i];    // rhobar_i = m_i sigma_i (Hu & Adams 2006)
+    rho[i] = rsum;
+    eps[i] = e;
+    const double ratio = rsum / (e * rho0);
+    const double r2 = ratio * ratio;
+    pf[i] = B * (r2 * r2 * r2 * ratio - 1.0) + pback;
+    if (open && open[i]) pf[i] = popen[i];
+    if (ri == FLUID && tally) {
+      nfluid += 1.0;
+      if (pf[i] < 0.0) nnegative += 1.0;
+      if (eflag_either) {
+        // internal energy m int_rho0^rho p / rho^2 drho of the Tait law (header comment)
+        const double r = ratio, d = ratio - 1.0;
+        const double poly = 6.0 + r * (5.0 + r * (4.0 + r * (3.0 + r * (2.0 + r))));
+        const double ei = rmass[i] / rho0 * d / r * (B * d * poly / 6.0 + pback);
+        if (eflag_global) eng_vdwl += ei;
+        if (eflag_atom) eatom[i] += ei;
+      }
+    }
+  };
+  // wall image: the kernel sums of SPH particle i split by its neighbours' roles:
+  // sf += sum_fluid W_ij (with_fluid), sb += sum_boundary s_j W_ij (the image's number
+  // density), ws += sum_boundary phi_j m_j W_ij (the image's solid, times rho0)
+  const int image = (wall_extrapolate == 2);
+  if (image) grow_image();
+  double **img = imgbuf;
+  auto image_parts = [&](int i, bool with_fluid, double &sf, double &sb, double &ws) {
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = nsolid[i]; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int rj = role[type[j]];
+      if (rj != BOUNDARY && !(with_fluid && rj == FLUID)) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cutsq_k) continue;
+      const double w = kernel.w(sqrt(rsq));
+      if (rj == FLUID) sf += w;
+      else {
+        sb += img[j][0] * w;
+        ws += img[j][1] * rmass[j] * w;
+      }
+    }
+  };
+  // wall image, the start of the sweeps: the boundary particles count as the fluid's lattice
+  // (s_b = 1) with no solid (phi_b = 0)
+  if (image) {
+    const int nall0 = atom->nlocal + atom->nghost;
+    for (int k = 0; k < nall0; k++) img[k][0] = 1.0, img[k][1] = 0.0;
+  }
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int ri = role[type[i]];
@@ -630,6 +711,19 @@ void PairSPHPorous::compute(int eflag, int vflag)
     // boundary particle counts its own volume too
     // a massless boundary particle would carry no wall solid (and no volume): only set_sph's
     // evaluations (run 0, before it sets the boundary masses) may see one
+    if (image) {
+      if (ri == BOUNDARY && !(rmass[i] > 0.0) && !update->setupflag)
+        error->one(FLERR, "Pair sph/porous wall image: boundary atom {} has mass {}: its image "
+                   "weight is mass / rho0 x the fluid's number density (give the boundary "
+                   "particles their lattice mass, e.g. set_sph ... boundary VOL)", atom->tag[i], rmass[i]);
+      // the grains' solid and the fluid's number density are kept for the sweeps below
+      img[i][3] = solid;
+      double sf = w0, sb = 0.0, ws = (ri == BOUNDARY) ? img[i][1] * rmass[i] * w0 : 0.0;
+      image_parts(i, ri == FLUID, sf, sb, ws);
+      img[i][2] = sf;
+      finish(i, ri, (ri == FLUID) ? sf + sb : w0, solid + ws / rho0, false);
+      continue;
+    }
     if (wallsolid > 0.0 && ri == BOUNDARY && !(rmass[i] > 0.0) && !update->setupflag)
       error->one(FLERR, "Pair sph/porous wallsolid {}: boundary atom {} has mass {}: the wall's "
                  "solid is wallsolid x mass / rho0 (give the boundary particles their lattice mass, "
@@ -640,34 +734,59 @@ void PairSPHPorous::compute(int eflag, int vflag)
     else if (wallsolid > 0.0)
       sph_sums(i, false, rsum, wsol);    // rsum untouched: only the boundary neighbours
     if (wallsolid > 0.0) solid += wallsolid * wsol / rho0;
-    double e = 1.0 - solid;
-    if (e < epsmin) {
-      e = epsmin;
-      nclamp += 1.0;
-    } else if (e > 1.0)
-      e = 1.0;
-    rsum *= rmass[i];    // rhobar_i = m_i sigma_i (Hu & Adams 2006)
-    rho[i] = rsum;
-    eps[i] = e;
-    const double ratio = rsum / (e * rho0);
-    const double r2 = ratio * ratio;
-    pf[i] = B * (r2 * r2 * r2 * ratio - 1.0) + pback;
-    if (open && open[i]) pf[i] = popen[i];
-    if (ri == FLUID) {
-      nfluid += 1.0;
-      if (pf[i] < 0.0) nnegative += 1.0;
-      if (eflag_either) {
-        // internal energy m int_rho0^rho p / rho^2 drho of the Tait law (header comment)
-        const double r = ratio, d = ratio - 1.0;
-        const double poly = 6.0 + r * (5.0 + r * (4.0 + r * (3.0 + r * (2.0 + r))));
-        const double ei = rmass[i] / rho0 * d / r * (B * d * poly / 6.0 + pback);
-        if (eflag_global) eng_vdwl += ei;
-        if (eflag_atom) eatom[i] += ei;
-      }
-    }
+    finish(i, ri, rsum, solid, true);
   }
   comm_stage = COMM_FIELDS;
   comm->forward_comm(this);
+
+  // wall image: sweeps of the fixed point s_b = (m_b / rho0) <sigma>_b, phi_b = 1 - <eps>_b
+  // (Shepard averages over the fluid in reach of b), the fluid's number density and porosity
+  // again with them; the last sweep sets the boundary particles' porosity and tallies
+  if (image) {
+    for (int sweep = 0; sweep < IMAGE_SWEEPS; sweep++) {
+      const bool last = (sweep == IMAGE_SWEEPS - 1);
+      for (int ii = 0; ii < inum; ii++) {
+        const int i = ilist[ii];
+        if (role[type[i]] != BOUNDARY) continue;
+        double ns = 0.0, ne = 0.0, den = 0.0;
+        int *jlist = firstneigh[i];
+        const int jnum = numneigh[i];
+        for (int jj = nsolid[i]; jj < jnum; jj++) {
+          const int j = jlist[jj] & NEIGHMASK;
+          if (role[type[j]] != FLUID || !(rmass[j] > 0.0)) continue;
+          const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+          const double rsq = dx * dx + dy * dy + dz * dz;
+          if (rsq >= cutsq_k) continue;
+          const double w = kernel.w(sqrt(rsq));
+          ns += rho[j] / rmass[j] * w;    // sigma_j = rhobar_j / m_j
+          ne += eps[j] * w;
+          den += w;
+        }
+        if (den > 0.0) {
+          img[i][0] = DEMSPH::wall_image_weight(rmass[i] / rho0, ns / den);
+          img[i][1] = DEMSPH::wall_image_solid(ne / den);
+        } else
+          img[i][0] = img[i][1] = 0.0;    // no fluid in reach: in no fluid particle's sums
+      }
+      comm_stage = COMM_IMAGE;
+      comm->forward_comm(this);
+      for (int ii = 0; ii < inum; ii++) {
+        const int i = ilist[ii];
+        const int ri = role[type[i]];
+        if (ri == FLUID) {
+          double sf = 0.0, sb = 0.0, ws = 0.0;
+          image_parts(i, false, sf, sb, ws);
+          finish(i, ri, img[i][2] + sb, img[i][3] + ws / rho0, last);
+        } else if (ri == BOUNDARY && last) {
+          double sf = 0.0, sb = 0.0, ws = img[i][1] * rmass[i] * w0;
+          image_parts(i, false, sf, sb, ws);
+          finish(i, ri, w0, img[i][3] + ws / rho0, true);
+        }
+      }
+      comm_stage = COMM_FIELDS;
+      comm->forward_comm(this);
+    }
+  }
 
   // pass 1b (wall extrapolate): pressure of the boundary particles (Adami, Hu & Adams 2012):
   //   p_w = [sum_f p_f W_wf + g . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf,
@@ -865,9 +984,9 @@ void PairSPHPorous::compute(int eflag, int vflag)
       kernel.w_and_grad(sqrt(rsq), w, fdw);    // grad_i W_ij = (dx, dy, dz) fdw
       // wallsolid PHI: the wall's solid in the kernel of fluid particle a takes its share
       // PHI (m_b / rho0) W_ab of the mixture pressure force -V_a G_a, as a grain does
-      if (wallsolid > 0.0 && ri != rj) {
+      if ((wallsolid > 0.0 || image) && ri != rj) {
         const int a = (ri == FLUID) ? i : j, b = (ri == FLUID) ? j : i;
-        const double c = -wallsolid * rmass[b] / rho0 * w * vol(a);
+        const double c = -(image ? img[b][1] : wallsolid) * rmass[b] / rho0 * w * vol(a);
         const double ex = c * gf[a][0], ey = c * gf[a][1], ez = c * gf[a][2];
         if (newton_pair || b < nlocal) {
           f[b][0] += ex;
@@ -1002,6 +1121,13 @@ int PairSPHPorous::pack_forward_comm(int n, int *list, double *buf, int, int *)
     for (int k = 0; k < n; k++) buf[m++] = sbuf[list[k]];
     return m;
   }
+  if (comm_stage == COMM_IMAGE) {
+    for (int k = 0; k < n; k++) {
+      buf[m++] = imgbuf[list[k]][0];
+      buf[m++] = imgbuf[list[k]][1];
+    }
+    return m;
+  }
   for (int k = 0; k < n; k++) {
     const int j = list[k];
     buf[m++] = rho[j];
@@ -1024,6 +1150,13 @@ void PairSPHPorous::unpack_forward_comm(int n, int first, double *buf)
   }
   if (comm_stage == COMM_SCALAR) {
     for (int i = first; i < first + n; i++) sbuf[i] = buf[m++];
+    return;
+  }
+  if (comm_stage == COMM_IMAGE) {
+    for (int i = first; i < first + n; i++) {
+      imgbuf[i][0] = buf[m++];
+      imgbuf[i][1] = buf[m++];
+    }
     return;
   }
   for (int i = first; i < first + n; i++) {

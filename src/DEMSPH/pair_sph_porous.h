@@ -55,7 +55,9 @@ class PairSPHPorous : public Pair {
                                    // need the fields when they change)
   double hold_eng, hold_virial[6];
   double **fbuf;                   // every > 1: this style's forces of a full evaluation    // dtcheck: DEMSPH::DTCHECK_NO, _WARN, _ERROR
-  int wall_extrapolate;            // boundary pressure: 0 summation + Tait, 1 extrapolated
+  int wall_extrapolate;            // boundary pressure: 0 summation + Tait, 1 extrapolated,
+                                   // 2 extrapolated and the walls an image of the fluid's
+                                   // number density and porosity (wall image)
   int eps_normalized;              // porosity: each grain's volume spread over the fluid
                                    // particles in reach with weights summing to one (1), or
                                    // the plain kernel sum (0, the default)
@@ -82,11 +84,17 @@ class PairSPHPorous : public Pair {
   double *sbuf;                    // per atom, one value forward-communicated (COMM_SCALAR):
                                    // 1/sigma of a fluid particle, then 1/A_k of a grain
   int nmax_grain;
-  enum { COMM_FIELDS = 0, COMM_GRAIN = 1, COMM_SCALAR = 2 };
+  double **imgbuf;                 // wall image, per atom: [0] s_b, [1] phi_b of a boundary
+                                   // particle (forward-communicated, COMM_IMAGE); [2] the
+                                   // fluid neighbours' number density, [3] the grains' solid of
+                                   // an SPH particle (this evaluation's, kept over the sweeps)
+  int nmax_img;
+  enum { COMM_FIELDS = 0, COMM_GRAIN = 1, COMM_SCALAR = 2, COMM_IMAGE = 3 };
   int comm_stage;                  // which fields forward_comm carries
 
   void allocate();
   void grow_grain();
+  void grow_image();
   void find_fields();
   void set_defaults();
   void check_particle_radii();
