@@ -3,6 +3,7 @@
 
   python bench/terzaghi.py [--nc 4 6 8] [--nprocs 1]     -> bench/RESULTS_terzaghi.md
   python bench/terzaghi.py --wallsolid auto ...          -> bench/RESULTS_terzaghi_wallsolid.md
+  python bench/terzaghi.py --wall image ...              -> bench/RESULTS_terzaghi_image.md
 
 Scene (all three runs share it; doc/terzaghi.rst):
   grains: single spheres D = 4.5 mm (Table-3 sphere size), 2650 kg/m3, on a simple-cubic
@@ -478,12 +479,15 @@ def profile_errors(res, K, m_v):
 
 
 def main():
-    global WALLSOLID, NL, NRUN, PBACK, NRAMP
+    global WALLSOLID, NL, NRUN, PBACK, NRAMP, WALL
     ap = argparse.ArgumentParser()
     ap.add_argument("--nc", type=int, nargs="+", default=[4, 6, 8])
     ap.add_argument("--nprocs", type=int, default=1)
     ap.add_argument("--wallsolid", default="0",
                     help="pair sph/porous wallsolid of the column (a number, or auto: 1 - n)")
+    ap.add_argument("--wall", default="extrapolate", choices=["extrapolate", "image"],
+                    help="pair sph/porous wall of the column (image: the boundary particles an "
+                         "image of the fluid's number density and porosity)")
     ap.add_argument("--below", type=int, default=NL - NP,
                     help="grain layers below the drained plane (default 9); the run's steps and "
                          "the load ramp scale with H^2 (the same T_v schedule), h stays 6 mm")
@@ -492,6 +496,7 @@ def main():
                          "rho0 c0^2/7, pair sph/porous's pback auto)")
     args = ap.parse_args()
     PBACK = args.pback
+    WALL = args.wall
     H9 = geometry()["H"]
     NL = args.below + NP
     NRUN = int(round(2400 * (geometry()["H"] / H9)**2))
@@ -583,6 +588,10 @@ def write_results(oed, lines):
     # the hand-written notes (from the first "## Notes" heading on) are kept; a run with
     # --wallsolid writes its own file, so that the default's tables stay
     name = "RESULTS_terzaghi.md" if WALLSOLID == 0 else "RESULTS_terzaghi_wallsolid.md"
+    if WALL != "extrapolate":
+        name = name.replace(".md", f"_{WALL}.md")
+        out.insert(2, f"pair sph/porous wall {WALL} in the consolidation column.")
+        out.insert(3, "")
     if NL - NP != 9:
         name = name.replace(".md", f"_below{NL - NP}.md")
     if PBACK is not None:

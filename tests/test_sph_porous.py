@@ -172,6 +172,13 @@ BAD = {
                                            "wallsolid 0.6 cannot be combined with porosity normalized"),
     "wallsolid no value": (WS + "wallsolid\n", "keyword wallsolid needs a value"),
     "wallsolid not a number": (WS + "wallsolid lots\n", "lots"),
+    "wall bad value": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 wall mirror\n",
+                       "wall mirror: must be summation, extrapolate or image"),
+    "wall image with wallsolid": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 wall image wallsolid 0.5\n",
+                                  "wallsolid 0.5 cannot be combined with wall image"),
+    "wall image with porosity normalized": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 wall image "
+                                            "porosity normalized\n",
+                                            "wall image cannot be combined with porosity normalized"),
     "unknown keyword": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3 gamma 7\n",
                         "Unknown pair_style sph/porous keyword gamma"),
     "bad role": ("pair_style sph/porous h 1e-3 rho0 1000 c0 10 mu 1e-3\npair_coeff * * fluid water\n",

@@ -659,6 +659,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
   if (image) grow_image();
   double **img = imgbuf;
   auto image_parts = [&](int i, bool with_fluid, double &sf, double &sb, double &ws) {
+    int nb = 0;
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = nsolid[i]; jj < jnum; jj++) {
@@ -673,8 +674,10 @@ void PairSPHPorous::compute(int eflag, int vflag)
       else {
         sb += img[j][0] * w;
         ws += img[j][1] * rmass[j] * w;
+        nb++;
       }
     }
+    return nb;
   };
   // wall image, the start of the sweeps: the boundary particles count as the fluid's lattice
   // (s_b = 1) with no solid (phi_b = 0)
@@ -719,8 +722,10 @@ void PairSPHPorous::compute(int eflag, int vflag)
       // the grains' solid and the fluid's number density are kept for the sweeps below
       img[i][3] = solid;
       double sf = w0, sb = 0.0, ws = (ri == BOUNDARY) ? img[i][1] * rmass[i] * w0 : 0.0;
-      image_parts(i, ri == FLUID, sf, sb, ws);
+      const int nb = image_parts(i, ri == FLUID, sf, sb, ws);
       img[i][2] = sf;
+      // a fluid particle without boundary neighbours is final already: the sweeps skip it
+      if (ri == FLUID) img[i][0] = (nb > 0) ? 1.0 : 0.0;
       finish(i, ri, (ri == FLUID) ? sf + sb : w0, solid + ws / rho0, false);
       continue;
     }
@@ -775,7 +780,10 @@ void PairSPHPorous::compute(int eflag, int vflag)
         const int ri = role[type[i]];
         if (ri == FLUID) {
           double sf = 0.0, sb = 0.0, ws = 0.0;
-          image_parts(i, false, sf, sb, ws);
+          if (img[i][0] > 0.0)
+            image_parts(i, false, sf, sb, ws);
+          else if (!last)
+            continue;
           finish(i, ri, img[i][2] + sb, img[i][3] + ws / rho0, last);
         } else if (ri == BOUNDARY && last) {
           double sf = 0.0, sb = 0.0, ws = img[i][1] * rmass[i] * w0;

@@ -488,6 +488,14 @@ int main()
     check_close("grain share half support", grain_share(0.5), 2.0, 1e-15);
     check_close("grain share clamp", grain_share(0.1), 1.0 / ASHARE_MIN, 1e-15);
     check_close("grain share no fluid", grain_share(0.0), 0.0, 0.0);
+    // wall image: a boundary particle of lattice volume dx^3 next to fluid of number density
+    // 1 / dx^3 weighs 1; the fluid next to it compressed by 1e-3 gives its image 1e-3 more;
+    // its solid is the packing's next to it (porosity 0.47: 0.53)
+    const double dx3 = 2.99e-3 * 2.99e-3 * 2.99e-3;
+    check_close("wall image weight at rest", wall_image_weight(dx3, 1.0 / dx3), 1.0, 1e-15);
+    check_close("wall image weight compressed", wall_image_weight(dx3, 1.0 / (dx3 * (1.0 - 1e-3))),
+                1.0 / (1.0 - 1e-3), 1e-15);
+    check_close("wall image solid", wall_image_solid(0.47), 0.53, 1e-15);
   }
 
 
