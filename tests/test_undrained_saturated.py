@@ -293,6 +293,37 @@ def test_drained_saturated_shear_follows_the_dry_shear(cons, tmp_path):
     assert dv > 0 and -vout == pytest.approx(dv, rel=0.15), (vout, dv)
 
 
+def test_drained_saturated_shear_with_wall_image(cons, tmp_path):
+    """The drained shear of the test above with ``-var wall image`` (pair sph/porous wall
+    image: the membrane's and the platens' boundary particles an image of the fluid's number
+    density and porosity next to them, instead of wallsolid's fixed solid fraction): a random
+    packing with a deforming membrane wall, 2 ranks.  Measured 25 Dec 2026 (this fixture, to
+    5 %; in brackets wall extrapolate with wallsolid auto, the same day): fluid drawn in over
+    the volume gain -V_out / -dV 1.031 (1.037), the fluid's own volume change dV_f / -dV
+    1.034 (1.069), the EOS storage 0.004 (0.032) of -dV, the largest |u| 0.45 kPa (0.42).
+    Asserted: mass inside + deleted - created = initial to 1e-12, -V_out and dV_f within 6 %
+    of -dV, |u| < 5 % of sigma3."""
+    log, sat = stage3(cons, tmp_path / "img", drain="bottom", pback="auto", nsat=3000,
+                      eamax=0.05, out="drained.txt", wall="image")
+    assert "wall image" in log and "sheared drained to eps_a" in log
+    m = sat[:, 16] + sat[:, 14] - sat[:, 15]
+    assert np.allclose(m, m[0], rtol=1e-12, atol=0)
+    vout, dv, dvf = sat[-1, 8], sat[-1, 9], sat[-1, 18]
+    print("V_out", vout, "-dV", -dv, "dV_f", dvf, "stored", sat[-1, 19])
+    assert dv > 0
+    assert -vout == pytest.approx(dv, rel=0.06), (vout, dv)
+    assert dvf == pytest.approx(dv, rel=0.06), (dvf, dv)
+    assert np.abs(sat[:, 5]).max() < 0.05 * 50e3
+
+
+def test_wall_bad_value_stops_before_anything_runs(tmp_path):
+    """-var wall mirror: the input stops at its start with a message naming the value."""
+    p = subprocess.run(["lmp", "-in", str(INPUT), "-var", "wall", "mirror", "-log", "none"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert p.returncode != 0
+    assert "ERROR: -var wall mirror: must be extrapolate or image" in p.stdout
+
+
 def test_drain_bad_value_stops_before_anything_runs(tmp_path):
     """-var drain sideways: the input stops at its start with a message naming the value
     (before stage 1, so no restart or data file of an earlier run is used)."""
