@@ -139,12 +139,38 @@ def test_wall_image_newton_off_gives_the_newton_on_forces(tmp_path):
 
 def test_restart_keeps_wall_image(tmp_path, monkeypatch):
     """write_restart / read_restart in the middle of a run: wall image is part of the pair's
-    restart settings (no per-atom state: the sweeps start afresh at every evaluation), so the
-    continued run equals the uninterrupted one to 1e-12."""
-    _, ref = walled(tmp_path, "wall image", "run 20\nwrite_restart mid.restart\nrun 20")
+    restart settings and the boundary particles' lattice volumes d_demsph_bvol are per-atom
+    data of its fix property/atom (the sweeps themselves start afresh at every evaluation),
+    so the continued run equals the uninterrupted one to 1e-12.  The volumes are set to
+    3.36e-9 instead of m_b / rho0 = 3.375e-9, so a lost value would show (checked below:
+    the run differs from one with the fallback)."""
+    _, ref = walled(tmp_path, "wall image",
+                    "set type 3 d_demsph_bvol 3.36e-9\nrun 20\nwrite_restart mid.restart\nrun 20")
     out = continue_walled(tmp_path, monkeypatch, steps=20)
     for k in ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "d_demsph_eps"):
         np.testing.assert_allclose(out[k], ref[k], rtol=0, atol=1e-12 * max(np.abs(ref[k]).max(), 1e-30))
+    _, fb = walled(tmp_path / "fallback", "wall image", "run 40")
+    assert np.abs(fb["fz"] - ref["fz"]).max() > 1e-6 * np.abs(ref["fz"]).max()
+
+
+def test_random_bed_in_a_cylinder_at_rest_with_wall_image():
+    """tests/test_sph_rest.py's random bed (seed 1, nominal porosity 0.45, 1877 spheres) in a
+    vertical cylinder of boundary particles (radius 8 mm, plates below and above; gravity, c0
+    3 m/s, so the hydrostatic density varies by 4.6 % over the column), 300 damped + 200
+    steps, with wall image: the fluid rests hydrostatically and the grains get Archimedes'
+    force.  Measured 25 Dec 2026: slabs 0.998-1.006, total 1.0036, the grains within 1.5 D of
+    the curved wall 1.0034 and a radial force of -0.014 % of their Archimedes force (wallsolid
+    0.607: 1.7 %, plain -0.4 %), gradients 1.0039 / 1.0007, kinetic energy 6.5e-13 -> 1.9e-13
+    J.  Asserted: the bounds of the plain test with the radial force below 0.5 %.  The
+    boundary particles' image weight uses their lattice volume VOL of set_sph ... boundary
+    VOL (d_demsph_bvol): with m_b / rho0 instead, whose hydrostatic masses rho_f(z) VOL are
+    4.6 % heavier at the base, the near-wall fluid's volumes no longer tile the space and the
+    grains there got 1.6-1.9 times Archimedes' force (measured before the fix; this test
+    fails then)."""
+    import sph_rest
+    from test_sph_rest import check_bed_in_a_cylinder
+    check_bed_in_a_cylinder(sph_rest.bed(seed=1, eps=0.45, n1=300, n2=200, free=False, R=8e-3,
+                                         extra="wall image"), radial=0.005)
 
 
 def test_wall_image_with_a_massless_boundary_particle_is_an_error(tmp_path, monkeypatch):

@@ -55,6 +55,7 @@ using namespace LAMMPS_NS;
 
 static const char *FIELDS_FIX = "DEMSPH_SPH_FIELDS";
 static const char *HOLD_FIX = "DEMSPH_SPH_HOLD";
+static const char *BVOL_FIX = "DEMSPH_SPH_BVOL";
 // wall image: sweeps of the boundary particles' image fixed point per evaluation
 static constexpr int IMAGE_SWEEPS = 4;
 
@@ -72,6 +73,7 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   set_defaults();
   role = nullptr;
   idx_rho = idx_eps = idx_p = -1;
+  idx_bvol = -1;
   vmax_seen = 0.0;
   warned_tensile = 0;
   amax = 0.0;
@@ -392,6 +394,19 @@ void PairSPHPorous::init_style()
                  fmt::format("viscous limit 0.125 h^2/nu{}, nu = (lambda + alpha) h c0/10 = {:.6g} "
                              "(lambda = 10 mu / (rho0 h c0) when mu is given)", per, nu));
   hold_ready = 0;
+  idx_bvol = -1;
+  if (wall_extrapolate == 2) {
+    // wall image: the boundary particles' lattice volumes d_demsph_bvol (set by set_sph ...
+    // boundary VOL; 0: m_b / rho0), a per-atom property that migrates with the atoms and is
+    // restarted: its fix is created here, at the first init (after a read_restart the
+    // stored values are then restored into it, as for the history fixes of pair granular)
+    int flag, cols;
+    if (atom->find_custom("demsph_bvol", flag, cols) < 0)
+      modify->add_fix(fmt::format("{} all property/atom d_demsph_bvol", BVOL_FIX));
+    idx_bvol = atom->find_custom("demsph_bvol", flag, cols);
+    if (idx_bvol < 0 || flag != 1 || cols != 0)
+      error->all(FLERR, "Pair sph/porous wall image requires the per-atom property d_demsph_bvol");
+  }
   idx_hold = -1;
   if (every > 1) {
     int flag, cols;
@@ -658,6 +673,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
   const int image = (wall_extrapolate == 2);
   if (image) grow_image();
   double **img = imgbuf;
+  const double *bvol = image ? atom->dvector[idx_bvol] : nullptr;
   auto image_parts = [&](int i, bool with_fluid, double &sf, double &sb, double &ws) {
     int nb = 0;
     int *jlist = firstneigh[i];
@@ -768,7 +784,9 @@ void PairSPHPorous::compute(int eflag, int vflag)
           den += w;
         }
         if (den > 0.0) {
-          img[i][0] = DEMSPH::wall_image_weight(rmass[i] / rho0, ns / den);
+          // the boundary particle's lattice volume: set_sph's VOL, else m_b / rho0
+          const double vref = (bvol[i] > 0.0) ? bvol[i] : rmass[i] / rho0;
+          img[i][0] = DEMSPH::wall_image_weight(vref, ns / den);
           img[i][1] = DEMSPH::wall_image_solid(ne / den);
         } else
           img[i][0] = img[i][1] = 0.0;    // no fluid in reach: in no fluid particle's sums

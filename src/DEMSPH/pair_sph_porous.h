@@ -68,6 +68,7 @@ class PairSPHPorous : public Pair {
   int *role;                       // per type: NONE, FLUID, BOUNDARY, SOLID
   double B;                        // Tait stiffness c0^2 rho0 / gamma
   int idx_rho, idx_eps, idx_p;     // custom per-atom arrays d_demsph_rhobar, d_demsph_eps, d_demsph_pf
+  int idx_bvol;                    // wall image: d_demsph_bvol, the boundary particles' lattice volumes
   double vmax_seen;
   int pback_auto, warned_tensile;
   double amax;                     // largest clump half-length a among the grains

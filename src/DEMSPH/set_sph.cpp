@@ -147,9 +147,15 @@ void SetSPH::command(int narg, char **arg)
     error->all(FLERR, "set_sph: group {} holds {} boundary particles: give boundary VOL (their "
                "masses become rho_f VOL) or use a group of fluid particles only", gname, nb);
 
+  // pair sph/porous wall image keeps each boundary particle's lattice volume (its image
+  // weight is that volume times the fluid's number density next to it)
+  const int ibv = atom->find_custom("demsph_bvol", flag, cols);
   if (bvol > 0.0)
     for (int i = 0; i < nlocal; i++)
-      if ((mask[i] & groupbit) && role[type[i]] == BOUNDARY) rmass[i] = rho_f(x[i]) * bvol;
+      if ((mask[i] & groupbit) && role[type[i]] == BOUNDARY) {
+        rmass[i] = rho_f(x[i]) * bvol;
+        if (ibv >= 0) atom->dvector[ibv][i] = bvol;
+      }
 
   double change = 0.0;
   int k = 0;
