@@ -22,6 +22,24 @@ from test_sph_porosity_normalized import check_newton_off, continue_walled, wall
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
 
+def column_input(wall, nc=6):
+    """bench/terzaghi.py's column at rest (grains, fluid dx = L / nc, h = 6 mm, boundary
+    particles 2h thick below the wall, set_sph saturate) with pair sph/porous wall WALL;
+    returns (input, geometry, dx, pback)."""
+    import terzaghi as T
+    g = T.geometry()
+    L = g["L"]
+    dx, h = L / nc, T.H_SPH
+    pback = T.RHO0 * T.C0**2 / 7
+    inp = T.HEAD.format(zb="f", L=L, zlo=-2 * h - 0.2 * dx, zhi=g["ztop"] + 6 * h).replace(
+        "create_box 3 box", "create_box 4 box")
+    inp += T.GRAINS.format(a=g["a"], z0=g["z0"], L=L, nl=T.NL, D=T.D, rhos=T.RHO_S, zmon=g["zmon"])
+    sph = T.SPH.format(h=h, rho0=T.RHO0, c0=T.C0, mu=T.MU, pback=pback, kn=T.KN, dx=dx,
+                       roles="fluid boundary solid solid", ws=0, wall=wall)
+    inp += T.CONS_SETUP.format(image="", zp=g["H"], dx=dx, L=L, zf=g["ztop"] + h, h=h, rho0=T.RHO0, sph=sph)
+    return inp + "run 0\n", g, dx, pback
+
+
 def column_storage(wall, nc=6, e=1e-3):
     """bench/terzaghi.py's column (4 x 4 x 12 spheres on a simple-cubic lattice on a wall,
     fluid dx = L / nc, h = 6 mm, boundary particles 2h thick below the wall, set_sph
@@ -31,20 +49,11 @@ def column_storage(wall, nc=6, e=1e-3):
     dp = B [(n / (n - e))^7 - 1] (n: the lattice porosity), as in the periodic bed of
     test_terzaghi.py's affine storage check.  Returns the mean rise / dp of the first eight
     fluid layers above the wall and of the middle of the column."""
-    import terzaghi as T
-    g = T.geometry()
-    L, H = g["L"], g["H"]
-    dx, h = L / nc, T.H_SPH
-    pback = T.RHO0 * T.C0**2 / 7
-    inp = T.HEAD.format(zb="f", L=L, zlo=-2 * h - 0.2 * dx, zhi=g["ztop"] + 6 * h).replace(
-        "create_box 3 box", "create_box 4 box")
-    inp += T.GRAINS.format(a=g["a"], z0=g["z0"], L=L, nl=T.NL, D=T.D, rhos=T.RHO_S, zmon=g["zmon"])
-    sph = T.SPH.format(h=h, rho0=T.RHO0, c0=T.C0, mu=T.MU, pback=pback, kn=T.KN, dx=dx,
-                       roles="fluid boundary solid solid", ws=0, wall=wall)
-    inp += T.CONS_SETUP.format(image="", zp=H, dx=dx, L=L, zf=g["ztop"] + h, h=h, rho0=T.RHO0, sph=sph)
+    inp, g, dx, pback = column_input(wall, nc)
+    H = g["H"]
     L_ = new_lammps()
     try:
-        L_.commands_string(inp + "run 0\n")
+        L_.commands_string(inp)
         n = L_.extract_global("nlocal")
 
         def state():
@@ -87,19 +96,10 @@ def test_wall_image_at_rest_is_the_lattice_state():
     """Before the compression the column is at rest: set_sph saturate's masses absorb the
     image weights, so every fluid particle's pressure is pback to 1e-6 of it with either
     wall (the image changes nothing for a fluid at rest)."""
-    import terzaghi as T
-    g = T.geometry()
-    dx, h = g["L"] / 6, T.H_SPH
-    pback = T.RHO0 * T.C0**2 / 7
-    inp = T.HEAD.format(zb="f", L=g["L"], zlo=-2 * h - 0.2 * dx, zhi=g["ztop"] + 6 * h).replace(
-        "create_box 3 box", "create_box 4 box")
-    inp += T.GRAINS.format(a=g["a"], z0=g["z0"], L=g["L"], nl=T.NL, D=T.D, rhos=T.RHO_S, zmon=g["zmon"])
-    inp += T.CONS_SETUP.format(image="", zp=g["H"], dx=dx, L=g["L"], zf=g["ztop"] + h, h=h, rho0=T.RHO0,
-                               sph=T.SPH.format(h=h, rho0=T.RHO0, c0=T.C0, mu=T.MU, pback=pback, kn=T.KN,
-                                                dx=dx, roles="fluid boundary solid solid", ws=0, wall="image"))
+    inp, _, _, pback = column_input("image")
     L_ = new_lammps()
     try:
-        L_.commands_string(inp + "run 0\n")
+        L_.commands_string(inp)
         n = L_.extract_global("nlocal")
         t = np.array(L_.numpy.extract_atom("type")[:n])
         p = np.array(L_.numpy.extract_atom("d_demsph_pf")[:n])
