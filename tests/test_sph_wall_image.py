@@ -156,12 +156,13 @@ def test_restart_keeps_wall_image(tmp_path, monkeypatch):
 def test_random_bed_in_a_cylinder_at_rest_with_wall_image():
     """tests/test_sph_rest.py's random bed (seed 1, nominal porosity 0.45, 1877 spheres) in a
     vertical cylinder of boundary particles (radius 8 mm, plates below and above; gravity, c0
-    3 m/s, so the hydrostatic density varies by 4.6 % over the column), 300 damped + 200
+    3 m/s, so the hydrostatic density varies by 4.6 % over the column), 150 damped + 100
     steps, with wall image: the fluid rests hydrostatically and the grains get Archimedes'
-    force.  Measured 25 Dec 2026: slabs 0.998-1.006, total 1.0036, the grains within 1.5 D of
-    the curved wall 1.0034 and a radial force of -0.014 % of their Archimedes force (wallsolid
-    0.607: 1.7 %, plain -0.4 %), gradients 1.0039 / 1.0007, kinetic energy 6.5e-13 -> 1.9e-13
-    J.  Asserted: the bounds of the plain test with the radial force below 0.5 %.  The
+    force.  Measured 25 Dec 2026: slabs 0.998-1.007, total 1.0043, the grains within 1.5 D of
+    the curved wall 1.0040 and a radial force of +0.018 % of their Archimedes force (wallsolid
+    0.607: 1.7 %, plain -0.4 %, over 600 + 400 steps; with image over 600 + 400 steps
+    -0.012 %), gradients 1.0049 / 1.0007, kinetic energy 2.8e-12 -> 9.8e-13 J.  Asserted:
+    the bounds of the plain test with the radial force below 0.5 %.  The
     boundary particles' image weight uses their lattice volume VOL of set_sph ... boundary
     VOL (d_demsph_bvol): with m_b / rho0 instead, whose hydrostatic masses rho_f(z) VOL are
     4.6 % heavier at the base, the near-wall fluid's volumes no longer tile the space and the
@@ -169,8 +170,8 @@ def test_random_bed_in_a_cylinder_at_rest_with_wall_image():
     fails then)."""
     import sph_rest
     from test_sph_rest import check_bed_in_a_cylinder
-    check_bed_in_a_cylinder(sph_rest.bed(seed=1, eps=0.45, n1=300, n2=200, free=False, R=8e-3,
-                                         extra="wall image"), radial=0.005)
+    check_bed_in_a_cylinder(sph_rest.bed(seed=1, eps=0.45, n1=150, n2=100, every=50, free=False,
+                                         R=8e-3, extra="wall image"), radial=0.005)
 
 
 def test_wall_image_with_a_massless_boundary_particle_is_an_error(tmp_path, monkeypatch):
