@@ -1,6 +1,6 @@
 """pair sph/porous *wall image*: the boundary particles stand for the fluid and the packing
 continued into the wall.  Each boundary particle b counts in the fluid's number density with
-the weight s_b = (m_b / rho0) <sigma>_b and in its porosity with the solid fraction
+the weight s_b = v_b <sigma>_b (v_b its lattice volume) and in its porosity with the solid fraction
 phi_b = 1 - <eps>_b (Shepard averages over the fluid in reach of b; four sweeps of that fixed
 point per evaluation), so that a fluid compressed next to a wall is compressed in its image
 too.  With fixed boundary particles (wall extrapolate) the part of a wall particle's kernel
@@ -175,9 +175,10 @@ def test_random_bed_in_a_cylinder_at_rest_with_wall_image():
 
 
 def test_wall_image_with_a_massless_boundary_particle_is_an_error(tmp_path, monkeypatch):
-    """A boundary particle's image weight is m_b / rho0 times the fluid's number density: one
-    without mass would silently be no wall.  The mass is zeroed through the Python API (set
-    refuses 0); the next run stops with an error that names the atom."""
+    """A boundary particle without mass would silently be no wall (volume m_b / rho_b = 0 in
+    every sum, no wall solid, and weight 0 where its lattice volume falls back to m_b /
+    rho0).  The mass is zeroed through the Python API (set refuses 0); the next run stops
+    with an error that names the atom."""
     from test_sph_porosity_normalized import D, WALLED
     monkeypatch.chdir(tmp_path)
     L = new_lammps()
@@ -194,3 +195,42 @@ def test_wall_image_with_a_massless_boundary_particle_is_an_error(tmp_path, monk
         assert f"boundary atom {int(tag[b])} has mass 0" in str(err.value)
     finally:
         L.close()
+
+
+def test_set_sph_keeps_the_lattice_volume_for_a_later_wall_image(tmp_path):
+    """set_sph ... boundary VOL stores VOL in d_demsph_bvol whatever the pair's wall mode, so
+    a scene saturated with wall extrapolate and switched to wall image afterwards (or
+    restarted with it) has its boundary particles' lattice volumes: d_demsph_bvol = dx^3 on
+    every boundary particle and 0 on the fluid, and the switched pair runs without the
+    fallback warning.  Then, with hydrostatic-like boundary masses (growing with depth) and
+    d_demsph_bvol cleared, the fallback m_b / rho0 would be wrong: the run warns, naming the
+    count and the mass range."""
+    inp, _, dx, _ = column_input("extrapolate")
+    log = tmp_path / "log.lammps"
+    L_ = new_lammps(str(log))
+    try:
+        L_.commands_string(inp)
+        n = L_.extract_global("nlocal")
+        t = np.array(L_.numpy.extract_atom("type")[:n])
+        bv = np.array(L_.numpy.extract_atom("d_demsph_bvol")[:n])
+        assert (t == 2).sum() > 0
+        np.testing.assert_allclose(bv[t == 2], dx**3, rtol=1e-12)
+        assert np.all(bv[t == 1] == 0.0)
+        # the pair re-issued with wall image (hybrid/overlay: its coefficients again)
+        lines = inp.splitlines()
+        k = next(i for i, ln in enumerate(lines) if ln.startswith("pair_style hybrid/overlay"))
+        assert "wall extrapolate" in lines[k]
+        L_.command(lines[k].replace("wall extrapolate", "wall image"))
+        for ln in lines[k + 1:]:
+            if ln.startswith("pair_coeff"):
+                L_.command(ln)
+        L_.command("run 0")
+        assert "no lattice volume" not in log.read_text()
+        L_.command("set type 2 d_demsph_bvol 0.0")
+        L_.command(f"variable mb atom {1000 * dx**3}*(1-2*z)")
+        L_.command("set type 2 mass v_mb")
+        L_.command("run 0")
+    finally:
+        L_.close()
+    text = log.read_text()
+    assert f"{(t == 2).sum()} boundary particles have no lattice volume d_demsph_bvol" in text

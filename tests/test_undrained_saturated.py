@@ -306,6 +306,9 @@ def test_drained_saturated_shear_with_wall_image(cons, tmp_path):
     log, sat = stage3(cons, tmp_path / "img", drain="bottom", pback="auto", nsat=3000,
                       eamax=0.05, out="drained.txt", wall="image")
     assert "wall image" in log and "sheared drained to eps_a" in log
+    # the input gives the boundary particles their lattice volumes (cells differ from ring
+    # to ring): no fallback warning of pair sph/porous
+    assert "no lattice volume" not in log
     m = sat[:, 16] + sat[:, 14] - sat[:, 15]
     assert np.allclose(m, m[0], rtol=1e-12, atol=0)
     vout, dv, dvf = sat[-1, 8], sat[-1, 9], sat[-1, 18]

@@ -48,13 +48,15 @@ namespace DEMSPH {
     return 1.0 / ((a > ASHARE_MIN) ? a : ASHARE_MIN);
   }
 
-  // wall image (pair sph/porous wall image): a boundary particle of reference volume vref =
-  // m_b / rho0 stands for the fluid continued into the wall, so in the fluid's number density
-  // it counts with the weight s_b = vref <sigma>_b, the fluid's number density next to it
-  // (a Shepard average) over its own lattice's 1 / vref: when the fluid next to a wall is
-  // compressed, its image is compressed with it (fixed boundary particles, weight 1, would
-  // leave half of a wall particle's kernel uncompressed).  Static factors (vref against the
-  // true lattice volume) are absorbed by set_sph saturate's masses.
+  // wall image (pair sph/porous wall image): a boundary particle of lattice volume vref (its
+  // d_demsph_bvol, set by set_sph ... boundary VOL; else m_b / rho0) stands for the fluid
+  // continued into the wall, so in the fluid's number density it counts with the weight
+  // s_b = vref <sigma>_b, the fluid's number density next to it (a Shepard average) over its
+  // own lattice's 1 / vref (1 at rest): when the fluid next to a wall is compressed, its image
+  // is compressed with it (fixed boundary particles, weight 1, leave the wall's part of a
+  // kernel uncompressed).  vref must be the true lattice volume: a weight off by a factor
+  // makes the fluid volumes 1 / sigma next to the wall too small or too large, which the
+  // symmetric pressure force turns into a spurious force (doc/pair_sph_porous.rst).
   inline double wall_image_weight(double vref, double sigma_fluid)
   {
     return vref * sigma_fluid;

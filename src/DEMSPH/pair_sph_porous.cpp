@@ -55,7 +55,6 @@ using namespace LAMMPS_NS;
 
 static const char *FIELDS_FIX = "DEMSPH_SPH_FIELDS";
 static const char *HOLD_FIX = "DEMSPH_SPH_HOLD";
-static const char *BVOL_FIX = "DEMSPH_SPH_BVOL";
 // wall image: sweeps of the boundary particles' image fixed point per evaluation
 static constexpr int IMAGE_SWEEPS = 4;
 
@@ -76,6 +75,7 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   idx_bvol = -1;
   vmax_seen = 0.0;
   warned_tensile = 0;
+  warned_bvol = 0;
   amax = 0.0;
   gforce = nullptr;
   sbuf = nullptr;
@@ -155,6 +155,39 @@ void PairSPHPorous::grow_image()
   nmax_img = atom->nmax;
   memory->destroy(imgbuf);
   memory->create(imgbuf, nmax_img, 4, "pair:imgbuf");
+}
+
+/* ----------------------------------------------------------------------
+   wall image: boundary particles without d_demsph_bvol take v_b = m_b / rho0, their lattice
+   volume only when their masses are rho0 v_b; unequal masses among them (hydrostatic ones,
+   say, from a data file that lost d_demsph_bvol) make that fallback wrong: checked at each
+   run's set-up (one reduction), warned once
+------------------------------------------------------------------------- */
+
+void PairSPHPorous::check_bvol_fallback(const double *bvol)
+{
+  const int nlocal = atom->nlocal;
+  const int *type = atom->type;
+  const double *rmass = atom->rmass;
+  double lo[2] = {1.0e300, 1.0e300}, hi[2];    // lo: min mass, -max mass; hi: their global values
+  double n = 0.0, nall;
+  for (int i = 0; i < nlocal; i++) {
+    if (role[type[i]] != BOUNDARY || bvol[i] > 0.0 || !(rmass[i] > 0.0)) continue;
+    n += 1.0;
+    lo[0] = MIN(lo[0], rmass[i]);
+    lo[1] = MIN(lo[1], -rmass[i]);
+  }
+  MPI_Allreduce(lo, hi, 2, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(&n, &nall, 1, MPI_DOUBLE, MPI_SUM, world);
+  const double mmin = hi[0], mmax = -hi[1];
+  if (!(nall > 0.0 && mmax - mmin > 1.0e-6 * mmax)) return;    // checked again at the next run
+  warned_bvol = 1;
+  if (comm->me == 0)
+    error->warning(FLERR, "Pair sph/porous wall image: {} boundary particles have no lattice volume "
+                   "d_demsph_bvol and masses from {:.6g} to {:.6g}: their image weights take "
+                   "m_b / rho0, right only for masses rho0 x lattice volume (set_sph ... boundary "
+                   "VOL sets d_demsph_bvol; or set it with set ... d_demsph_bvol)", (bigint) nall,
+                   mmin, mmax);
 }
 
 /* ----------------------------------------------------------------------
@@ -674,6 +707,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
   if (image) grow_image();
   double **img = imgbuf;
   const double *bvol = image ? atom->dvector[idx_bvol] : nullptr;
+  if (image && !warned_bvol && update->setupflag) check_bvol_fallback(bvol);
   auto image_parts = [&](int i, bool with_fluid, double &sf, double &sb, double &ws) {
     int nb = 0;
     int *jlist = firstneigh[i];
@@ -732,9 +766,9 @@ void PairSPHPorous::compute(int eflag, int vflag)
     // evaluations (run 0, before it sets the boundary masses) may see one
     if (image) {
       if (ri == BOUNDARY && !(rmass[i] > 0.0) && !update->setupflag)
-        error->one(FLERR, "Pair sph/porous wall image: boundary atom {} has mass {}: its image "
-                   "weight is mass / rho0 x the fluid's number density (give the boundary "
-                   "particles their lattice mass, e.g. set_sph ... boundary VOL)", atom->tag[i], rmass[i]);
+        error->one(FLERR, "Pair sph/porous wall image: boundary atom {} has mass {}: it would carry "
+                   "no volume and no wall solid (give the boundary particles their lattice mass, "
+                   "e.g. set_sph ... boundary VOL)", atom->tag[i], rmass[i]);
       // the grains' solid and the fluid's number density are kept for the sweeps below
       img[i][3] = solid;
       double sf = w0, sb = 0.0, ws = (ri == BOUNDARY) ? img[i][1] * rmass[i] * w0 : 0.0;
@@ -760,7 +794,7 @@ void PairSPHPorous::compute(int eflag, int vflag)
   comm_stage = COMM_FIELDS;
   comm->forward_comm(this);
 
-  // wall image: sweeps of the fixed point s_b = (m_b / rho0) <sigma>_b, phi_b = 1 - <eps>_b
+  // wall image: sweeps of the fixed point s_b = v_b <sigma>_b, phi_b = 1 - <eps>_b
   // (Shepard averages over the fluid in reach of b), the fluid's number density and porosity
   // again with them; the last sweep sets the boundary particles' porosity and tallies
   if (image) {

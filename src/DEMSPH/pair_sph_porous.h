@@ -23,6 +23,9 @@ namespace LAMMPS_NS {
 class PairSPHPorous : public Pair {
  public:
   enum { NONE = 0, FLUID = 1, BOUNDARY = 2, SOLID = 3 };
+  // the fix property/atom holding d_demsph_bvol (wall image; created by the pair's init or by
+  // set_sph ... boundary VOL, whichever comes first)
+  static constexpr const char *BVOL_FIX = "DEMSPH_SPH_BVOL";
 
   PairSPHPorous(class LAMMPS *);
   ~PairSPHPorous() override;
@@ -71,6 +74,7 @@ class PairSPHPorous : public Pair {
   int idx_bvol;                    // wall image: d_demsph_bvol, the boundary particles' lattice volumes
   double vmax_seen;
   int pback_auto, warned_tensile;
+  int warned_bvol;                 // wall image: the m_b / rho0 fallback warned once
   double amax;                     // largest clump half-length a among the grains
 
   class NeighList *listhalf;       // half list for the SPH pair forces (list: the full one)
@@ -96,6 +100,7 @@ class PairSPHPorous : public Pair {
   void allocate();
   void grow_grain();
   void grow_image();
+  void check_bvol_fallback(const double *);
   void find_fields();
   void set_defaults();
   void check_particle_radii();

@@ -26,6 +26,8 @@
 #include "force.h"
 #include "group.h"
 #include "input.h"
+#include "modify.h"
+#include "pair_sph_porous.h"
 #include "pair.h"
 
 #include <cmath>
@@ -34,7 +36,7 @@
 using namespace LAMMPS_NS;
 
 namespace {
-enum { NONE = 0, FLUID = 1, BOUNDARY = 2, SOLID = 3 };    // pair sph/porous roles
+enum { FLUID = PairSPHPorous::FLUID, BOUNDARY = PairSPHPorous::BOUNDARY };    // pair sph/porous roles
 }
 
 void SetSPH::command(int narg, char **arg)
@@ -148,8 +150,14 @@ void SetSPH::command(int narg, char **arg)
                "masses become rho_f VOL) or use a group of fluid particles only", gname, nb);
 
   // pair sph/porous wall image keeps each boundary particle's lattice volume (its image
-  // weight is that volume times the fluid's number density next to it)
-  const int ibv = atom->find_custom("demsph_bvol", flag, cols);
+  // weight is that volume times the fluid's number density next to it): stored whatever the
+  // pair's wall mode now, so that a restart or a later 'wall image' has it (the pair's init
+  // finds this fix and makes none of its own)
+  int ibv = atom->find_custom("demsph_bvol", flag, cols);
+  if (ibv < 0 && bvol > 0.0 && nb > 0) {
+    modify->add_fix(fmt::format("{} all property/atom d_demsph_bvol", PairSPHPorous::BVOL_FIX));
+    ibv = atom->find_custom("demsph_bvol", flag, cols);
+  }
   if (bvol > 0.0)
     for (int i = 0; i < nlocal; i++)
       if ((mask[i] & groupbit) && role[type[i]] == BOUNDARY) {
