@@ -428,17 +428,23 @@ void PairSPHPorous::init_style()
                              "(lambda = 10 mu / (rho0 h c0) when mu is given)", per, nu));
   hold_ready = 0;
   idx_bvol = -1;
-  if (wall_extrapolate == 2) {
-    // wall image: the boundary particles' lattice volumes d_demsph_bvol (set by set_sph ...
-    // boundary VOL; 0: m_b / rho0), a per-atom property that migrates with the atoms and is
-    // restarted: its fix is created here, at the first init (after a read_restart the
-    // stored values are then restored into it, as for the history fixes of pair granular)
+  int has_boundary = 0;
+  for (int t = 1; t <= atom->ntypes; t++)
+    if (role[t] == BOUNDARY) has_boundary = 1;
+  if (wall_extrapolate == 2 || has_boundary) {
+    // the boundary particles' lattice volumes d_demsph_bvol (set by set_sph ... boundary VOL;
+    // 0: m_b / rho0; read by wall image only), a per-atom property that migrates with the
+    // atoms and is restarted: its fix is created here, at the first init (after a
+    // read_restart the stored values are then restored into it, as for the history fixes of
+    // pair granular), in every wall mode of a scene with boundary particles, so that a
+    // restart chain keeps it for a later wall image
     int flag, cols;
     if (atom->find_custom("demsph_bvol", flag, cols) < 0)
       modify->add_fix(fmt::format("{} all property/atom d_demsph_bvol", BVOL_FIX));
     idx_bvol = atom->find_custom("demsph_bvol", flag, cols);
-    if (idx_bvol < 0 || flag != 1 || cols != 0)
-      error->all(FLERR, "Pair sph/porous wall image requires the per-atom property d_demsph_bvol");
+    if (wall_extrapolate == 2 && (idx_bvol < 0 || flag != 1 || cols != 0))
+      error->all(FLERR, "Pair sph/porous wall image requires the per-atom property d_demsph_bvol "
+                 "to be a double vector (d_demsph_bvol, not i_ or d2_)");
   }
   idx_hold = -1;
   if (every > 1) {
