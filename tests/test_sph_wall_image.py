@@ -201,10 +201,9 @@ def test_set_sph_keeps_the_lattice_volume_for_a_later_wall_image(tmp_path):
     """set_sph ... boundary VOL stores VOL in d_demsph_bvol whatever the pair's wall mode, so
     a scene saturated with wall extrapolate and switched to wall image afterwards (or
     restarted with it) has its boundary particles' lattice volumes: d_demsph_bvol = dx^3 on
-    every boundary particle and 0 on the fluid, and the switched pair runs without the
-    fallback warning.  Then, with hydrostatic-like boundary masses (growing with depth) and
-    d_demsph_bvol cleared, the fallback m_b / rho0 would be wrong: the run warns, naming the
-    count and the mass range."""
+    every boundary particle and 0 on the fluid, and the switched pair runs.  Then, with hydrostatic-like boundary masses (growing with depth) and
+    d_demsph_bvol cleared, the fallback m_b / rho0 would be wrong: the run stops at its first
+    step with an error naming the count and the mass range."""
     inp, _, dx, _ = column_input("extrapolate")
     log = tmp_path / "log.lammps"
     L_ = new_lammps(str(log))
@@ -224,13 +223,14 @@ def test_set_sph_keeps_the_lattice_volume_for_a_later_wall_image(tmp_path):
         for ln in lines[k + 1:]:
             if ln.startswith("pair_coeff"):
                 L_.command(ln)
-        L_.command("run 0")
+        L_.command("run 1")
         assert "no lattice volume" not in log.read_text()
         L_.command("set type 2 d_demsph_bvol 0.0")
         L_.command(f"variable mb atom {1000 * dx**3}*(1-2*z)")
         L_.command("set type 2 mass v_mb")
-        L_.command("run 0")
+        L_.command("run 0")    # a run 0 (as set_sph's evaluations) is let through
+        with pytest.raises(Exception) as err:
+            L_.command("run 1")
+        assert f"{(t == 2).sum()} boundary particles have no lattice volume d_demsph_bvol" in str(err.value)
     finally:
         L_.close()
-    text = log.read_text()
-    assert f"{(t == 2).sum()} boundary particles have no lattice volume d_demsph_bvol" in text

@@ -307,7 +307,7 @@ def test_drained_saturated_shear_with_wall_image(cons, tmp_path):
                       eamax=0.05, out="drained.txt", wall="image")
     assert "wall image" in log and "sheared drained to eps_a" in log
     # the input gives the boundary particles their lattice volumes (cells differ from ring
-    # to ring): no fallback warning of pair sph/porous
+    # to ring): no fallback error of pair sph/porous
     assert "no lattice volume" not in log
     m = sat[:, 16] + sat[:, 14] - sat[:, 15]
     assert np.allclose(m, m[0], rtol=1e-12, atol=0)

@@ -73,9 +73,9 @@ PairSPHPorous::PairSPHPorous(LAMMPS *lmp) : Pair(lmp)
   role = nullptr;
   idx_rho = idx_eps = idx_p = -1;
   idx_bvol = -1;
+  bvol_checked = 0;
   vmax_seen = 0.0;
   warned_tensile = 0;
-  warned_bvol = 0;
   amax = 0.0;
   gforce = nullptr;
   sbuf = nullptr;
@@ -160,8 +160,8 @@ void PairSPHPorous::grow_image()
 /* ----------------------------------------------------------------------
    wall image: boundary particles without d_demsph_bvol take v_b = m_b / rho0, their lattice
    volume only when their masses are rho0 v_b; unequal masses among them (hydrostatic ones,
-   say, from a data file that lost d_demsph_bvol) make that fallback wrong: checked at each
-   run's set-up (one reduction), warned once
+   say, from a data file that lost d_demsph_bvol) make that fallback wrong: an error,
+   checked at the first step of each run (two reductions)
 ------------------------------------------------------------------------- */
 
 void PairSPHPorous::check_bvol_fallback(const double *bvol)
@@ -180,14 +180,12 @@ void PairSPHPorous::check_bvol_fallback(const double *bvol)
   MPI_Allreduce(lo, hi, 2, MPI_DOUBLE, MPI_MIN, world);
   MPI_Allreduce(&n, &nall, 1, MPI_DOUBLE, MPI_SUM, world);
   const double mmin = hi[0], mmax = -hi[1];
-  if (!(nall > 0.0 && mmax - mmin > 1.0e-6 * mmax)) return;    // checked again at the next run
-  warned_bvol = 1;
-  if (comm->me == 0)
-    error->warning(FLERR, "Pair sph/porous wall image: {} boundary particles have no lattice volume "
-                   "d_demsph_bvol and masses from {:.6g} to {:.6g}: their image weights take "
-                   "m_b / rho0, right only for masses rho0 x lattice volume (set_sph ... boundary "
-                   "VOL sets d_demsph_bvol; or set it with set ... d_demsph_bvol)", (bigint) nall,
-                   mmin, mmax);
+  if (nall > 0.0 && mmax - mmin > 1.0e-6 * mmax)
+    error->all(FLERR, "Pair sph/porous wall image: {} boundary particles have no lattice volume "
+               "d_demsph_bvol and masses from {:.6g} to {:.6g}: their image weights would take "
+               "m_b / rho0, right only for masses rho0 x lattice volume (set_sph ... boundary "
+               "VOL sets d_demsph_bvol; or set it with set ... d_demsph_bvol)", (bigint) nall,
+               mmin, mmax);
 }
 
 /* ----------------------------------------------------------------------
@@ -428,6 +426,7 @@ void PairSPHPorous::init_style()
                              "(lambda = 10 mu / (rho0 h c0) when mu is given)", per, nu));
   hold_ready = 0;
   idx_bvol = -1;
+  bvol_checked = 0;
   int has_boundary = 0;
   for (int t = 1; t <= atom->ntypes; t++)
     if (role[t] == BOUNDARY) has_boundary = 1;
@@ -595,23 +594,30 @@ void PairSPHPorous::compute(int eflag, int vflag)
   if (part_stale) partition_rows();
   grow_grain();
 
-  // kernel sums of SPH particle i over its fluid and boundary neighbours (from its first
-  // non-grain neighbour on): sig += sum W_ij (with_fluid: fluid and boundary j; else none),
-  // msb += sum_boundary m_j W_ij (with_fluid false: only the boundary neighbours are visited)
-  auto sph_sums = [&](int i, bool with_fluid, double &sig, double &msb) {
+  // the SPH neighbours j of SPH particle i within the kernel's reach (from its first
+  // non-grain neighbour on), of the roles fluid (with_fluid) and boundary (with_boundary):
+  // visit(j, rj, W_ij) in neighbour-list order
+  auto sph_neighbours = [&](int i, bool with_fluid, bool with_boundary, auto &&visit) {
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = nsolid[i]; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const int rj = role[type[j]];
-      if (rj != BOUNDARY && !(with_fluid && rj == FLUID)) continue;
+      if (!((with_fluid && rj == FLUID) || (with_boundary && rj == BOUNDARY))) continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cutsq_k) continue;
-      const double w = kernel.w(sqrt(rsq));
+      visit(j, rj, kernel.w(sqrt(rsq)));
+    }
+  };
+  // kernel sums of SPH particle i over its fluid and boundary neighbours: sig += sum W_ij
+  // (with_fluid: fluid and boundary j; else none), msb += sum_boundary m_j W_ij (with_fluid
+  // false: only the boundary neighbours are visited)
+  auto sph_sums = [&](int i, bool with_fluid, double &sig, double &msb) {
+    sph_neighbours(i, with_fluid, true, [&](int j, int rj, double w) {
       if (with_fluid) sig += w;
       if (rj == BOUNDARY) msb += rmass[j] * w;
-    }
+    });
   };
 
   // pass 0 (porosity normalized): the part of each grain's kernel inside the fluid,
@@ -713,26 +719,21 @@ void PairSPHPorous::compute(int eflag, int vflag)
   if (image) grow_image();
   double **img = imgbuf;
   const double *bvol = image ? atom->dvector[idx_bvol] : nullptr;
-  if (image && !warned_bvol && update->setupflag) check_bvol_fallback(bvol);
+  // (at a run's first step: set_sph's evaluations, run 0, come before it sets the volumes)
+  if (image && !bvol_checked && !update->setupflag) {
+    check_bvol_fallback(bvol);
+    bvol_checked = 1;
+  }
   auto image_parts = [&](int i, bool with_fluid, double &sf, double &sb, double &ws) {
     int nb = 0;
-    int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    for (int jj = nsolid[i]; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const int rj = role[type[j]];
-      if (rj != BOUNDARY && !(with_fluid && rj == FLUID)) continue;
-      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double w = kernel.w(sqrt(rsq));
+    sph_neighbours(i, with_fluid, true, [&](int j, int rj, double w) {
       if (rj == FLUID) sf += w;
       else {
         sb += img[j][0] * w;
         ws += img[j][1] * rmass[j] * w;
         nb++;
       }
-    }
+    });
     return nb;
   };
   // wall image, the start of the sweeps: the boundary particles count as the fluid's lattice
@@ -810,19 +811,12 @@ void PairSPHPorous::compute(int eflag, int vflag)
         const int i = ilist[ii];
         if (role[type[i]] != BOUNDARY) continue;
         double ns = 0.0, ne = 0.0, den = 0.0;
-        int *jlist = firstneigh[i];
-        const int jnum = numneigh[i];
-        for (int jj = nsolid[i]; jj < jnum; jj++) {
-          const int j = jlist[jj] & NEIGHMASK;
-          if (role[type[j]] != FLUID || !(rmass[j] > 0.0)) continue;
-          const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-          const double rsq = dx * dx + dy * dy + dz * dz;
-          if (rsq >= cutsq_k) continue;
-          const double w = kernel.w(sqrt(rsq));
+        sph_neighbours(i, true, false, [&](int j, int, double w) {
+          if (!(rmass[j] > 0.0)) return;
           ns += rho[j] / rmass[j] * w;    // sigma_j = rhobar_j / m_j
           ne += eps[j] * w;
           den += w;
-        }
+        });
         if (den > 0.0) {
           // the boundary particle's lattice volume: set_sph's VOL, else m_b / rho0
           const double vref = (bvol[i] > 0.0) ? bvol[i] : rmass[i] / rho0;

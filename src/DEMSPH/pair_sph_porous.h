@@ -72,9 +72,9 @@ class PairSPHPorous : public Pair {
   double B;                        // Tait stiffness c0^2 rho0 / gamma
   int idx_rho, idx_eps, idx_p;     // custom per-atom arrays d_demsph_rhobar, d_demsph_eps, d_demsph_pf
   int idx_bvol;                    // wall image: d_demsph_bvol, the boundary particles' lattice volumes
+  int bvol_checked;                // wall image: the m_b / rho0 fallback checked in this run
   double vmax_seen;
   int pback_auto, warned_tensile;
-  int warned_bvol;                 // wall image: the m_b / rho0 fallback warned once
   double amax;                     // largest clump half-length a among the grains
 
   class NeighList *listhalf;       // half list for the SPH pair forces (list: the full one)
