@@ -234,3 +234,21 @@ def test_set_sph_keeps_the_lattice_volume_for_a_later_wall_image(tmp_path):
         assert f"{(t == 2).sum()} boundary particles have no lattice volume d_demsph_bvol" in str(err.value)
     finally:
         L_.close()
+
+
+@pytest.mark.parametrize("wall, where", [("extrapolate", "set_sph"), ("image", "Pair sph/porous wall image")])
+def test_a_bvol_of_the_wrong_kind_is_an_error(wall, where):
+    """d_demsph_bvol is found by name: a user's i_demsph_bvol (an integer vector) would be
+    written through as doubles by set_sph and read as doubles by the pair.  Both stop with an
+    error that names the property (set_sph in any wall mode, the pair's init with wall
+    image)."""
+    inp, _, _, _ = column_input(wall)
+    k = inp.index("set_sph")
+    inp = inp[:k] + "fix ibv all property/atom i_demsph_bvol\n" + inp[k:]
+    L_ = new_lammps()
+    try:
+        with pytest.raises(Exception) as err:
+            L_.commands_string(inp)
+        assert where in str(err.value) and "demsph_bvol" in str(err.value), str(err.value)
+    finally:
+        L_.close()

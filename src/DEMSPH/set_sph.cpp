@@ -158,6 +158,9 @@ void SetSPH::command(int narg, char **arg)
     modify->add_fix(fmt::format("{} all property/atom d_demsph_bvol", PairSPHPorous::BVOL_FIX));
     ibv = atom->find_custom("demsph_bvol", flag, cols);
   }
+  if (ibv >= 0 && (flag != 1 || cols != 0))
+    error->all(FLERR, "set_sph: the per-atom property demsph_bvol must be a double vector "
+               "(d_demsph_bvol, not i_ or d2_)");
   if (bvol > 0.0)
     for (int i = 0; i < nlocal; i++)
       if ((mask[i] & groupbit) && role[type[i]] == BOUNDARY) {
